@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.22)
+project(flockmap VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FLOCKMAP_BUILD_TESTS "Build the test suite" ON)
+option(FLOCKMAP_WERROR "Treat warnings as errors" OFF)
+
+# Warnings for every flockmap target (not for third-party code).
+add_library(flockmap_warnings INTERFACE)
+target_compile_options(flockmap_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                   -Wnon-virtual-dtor -Wconversion
+                                                   -Wno-sign-conversion)
+if(FLOCKMAP_WERROR)
+  target_compile_options(flockmap_warnings INTERFACE -Werror)
+endif()
+add_library(flockmap::warnings ALIAS flockmap_warnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(agent)
+add_subdirectory(leader)
+add_subdirectory(monitor)
+add_subdirectory(sim)
+add_subdirectory(app)
+
+if(FLOCKMAP_BUILD_TESTS)
+  enable_testing()
+  find_package(Catch2 2 REQUIRED)
+  add_subdirectory(tests)
+endif()

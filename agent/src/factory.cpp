@@ -1,0 +1,33 @@
+#include "flockmap/agent/factory.hpp"
+
+#include <utility>
+
+#include "flockmap/core/random.hpp"
+
+namespace flockmap::agent {
+
+AgentConfig agent_config(const scenario::Scenario& s, core::AgentId id) {
+  AgentConfig c;
+  c.id = id;
+  c.cells = s.make_grid().size();
+  c.sensing_range = s.agents.sensing_range.at(static_cast<std::size_t>(id));
+  c.comm_range = s.agents.comm_range;
+  c.consensus = s.consensus;
+  c.temporal = s.temporal;
+  c.flocking = s.flocking;
+  c.dt = s.dt;
+  return c;
+}
+
+std::unique_ptr<AgentNode> make_simulated_agent(const scenario::Scenario& s, core::AgentId id,
+                                                const core::Vec2& start, const core::Grid& grid,
+                                                std::shared_ptr<const std::vector<double>> truth) {
+  AgentConfig config = agent_config(s, id);
+  auto sensor = std::make_unique<SimulatedSensor>(
+      grid, std::move(truth), config.sensing_range, s.consensus.c_v,
+      core::derive_seed(s.seed, static_cast<std::uint64_t>(id)));
+  return std::make_unique<AgentNode>(config, core::Kinematics{start, core::Vec2::Zero()},
+                                     std::move(sensor));
+}
+
+}  // namespace flockmap::agent

@@ -1,0 +1,69 @@
+#include "flockmap/app/options.hpp"
+
+#include <exception>
+#include <iostream>
+
+namespace flockmap::app {
+
+void add_scenario_options(CLI::App& app, ScenarioOptions& o, bool with_overrides) {
+  app.add_option("--scenario", o.scenario,
+                 "scenario file (YAML); default: the built-in paper scenario");
+  if (!with_overrides) return;
+  app.add_option("--agents", o.agents, "number of agents (overrides agents.count)")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--seed", o.seed, "master random seed (overrides seed)");
+  app.add_option("--weights", o.weights, "consensus weights: ratio, wd1 or wd2")
+      ->check(CLI::IsMember({"ratio", "wd1", "wd2"}));
+  app.add_option("--temporal", o.temporal, "temporal fusion: weighted or average")
+      ->check(CLI::IsMember({"weighted", "average"}));
+}
+
+scenario::Scenario resolve_scenario(const ScenarioOptions& o) {
+  scenario::Scenario s =
+      o.scenario.empty() ? scenario::builtin_paper_scenario() : scenario::load_scenario(o.scenario);
+  scenario::Overrides ov;
+  ov.agents = o.agents;
+  ov.seed = o.seed;
+  if (!o.weights.empty()) {
+    core::WeightDesign w;
+    if (!core::parse_weight_design(o.weights, w)) {
+      throw scenario::ScenarioError("command line", "--weights", "expected ratio, wd1 or wd2");
+    }
+    ov.weights = w;
+  }
+  if (!o.temporal.empty()) {
+    core::TemporalMode t;
+    if (!core::parse_temporal_mode(o.temporal, t)) {
+      throw scenario::ScenarioError("command line", "--temporal", "expected weighted or average");
+    }
+    ov.temporal = t;
+  }
+  scenario::apply_overrides(s, ov);
+  return s;
+}
+
+int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << app.get_name() << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  try {
+    return body();
+  } catch (const scenario::ScenarioError& e) {
+    std::cerr << app.get_name() << ": bad scenario: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << app.get_name() << ": error: " << e.what() << "\n";
+    return kExitIncomplete;
+  }
+}
+
+}  // namespace flockmap::app

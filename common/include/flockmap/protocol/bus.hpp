@@ -1,0 +1,46 @@
+#pragma once
+
+#include <vector>
+
+#include "flockmap/protocol/messages.hpp"
+
+namespace flockmap::protocol {
+
+/// One endpoint's view of the swarm's communication: what it can send and what it has
+/// received so far. The agent, leader and monitor logic talk only through this, so the same
+/// code runs over the in-memory bus (the reference) and over DDS (the processes).
+///
+/// Lookups never block: they return nullptr until the sample has arrived. Returned pointers
+/// stay valid until release_before() passes their step or the next publish/receive on this
+/// endpoint, whichever comes first; callers copy what they keep.
+class Bus {
+ public:
+  virtual ~Bus() = default;
+
+  virtual void publish(const Pose& m) = 0;
+  virtual void publish(const Iterate& m) = 0;
+  virtual void publish(const LeaderCommand& m) = 0;
+  virtual void publish(const RoleAnnouncement& m) = 0;
+  virtual void publish(const LeaderState& m) = 0;
+  virtual void publish(const MeasurementReport& m) = 0;
+  virtual void publish(const EstimateReport& m) = 0;
+
+  virtual const Pose* pose(AgentId agent, Step step) = 0;
+  virtual const Iterate* iterate(AgentId agent, Step step, int round) = 0;
+  /// The command addressed to this endpoint for `step` (agents only).
+  virtual const LeaderCommand* leader_command(Step step) = 0;
+  virtual bool role(AgentId agent, Step step) = 0;
+  virtual const LeaderState* leader_state(Step step) = 0;
+  virtual const MeasurementReport* measurement(AgentId agent, Step step) = 0;
+  virtual const EstimateReport* estimate(AgentId agent, Step step) = 0;
+
+  /// The agents this endpoint takes as alive at `step`, sorted by id. A transport may remove
+  /// a dead agent; it does so only for steps it has not yet been asked about, by one rule
+  /// every endpoint applies, so all endpoints agree on the members of every step.
+  virtual std::vector<AgentId> members(Step step) = 0;
+
+  /// Samples of steps before `step` are no longer needed by this endpoint.
+  virtual void release_before(Step step) = 0;
+};
+
+}  // namespace flockmap::protocol

@@ -1,0 +1,75 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <tuple>
+#include <utility>
+
+#include "flockmap/protocol/messages.hpp"
+
+namespace flockmap::protocol {
+
+/// Received samples, keyed so that lookups never depend on arrival order. A second sample
+/// with the same key is refused (the first one stays) and counted.
+class Mailbox {
+ public:
+  bool put(const Pose& m) { return insert(poses_, std::make_pair(m.step, m.agent), m); }
+  bool put(const Iterate& m) {
+    return insert(iterates_, std::make_tuple(m.step, m.round, m.agent), m);
+  }
+  bool put(const LeaderCommand& m) { return insert(commands_, m.step, m); }
+  bool put(const RoleAnnouncement& m) { return insert(roles_, std::make_pair(m.step, m.agent), m); }
+  bool put(const LeaderState& m) { return insert(leader_states_, m.step, m); }
+  bool put(const MeasurementReport& m) {
+    return insert(measurements_, std::make_pair(m.step, m.agent), m);
+  }
+  bool put(const EstimateReport& m) {
+    return insert(estimates_, std::make_pair(m.step, m.agent), m);
+  }
+
+  const Pose* pose(AgentId a, Step s) const { return find(poses_, std::make_pair(s, a)); }
+  const Iterate* iterate(AgentId a, Step s, int round) const {
+    return find(iterates_, std::make_tuple(s, static_cast<std::int32_t>(round), a));
+  }
+  const LeaderCommand* leader_command(Step s) const { return find(commands_, s); }
+  bool role(AgentId a, Step s) const { return find(roles_, std::make_pair(s, a)) != nullptr; }
+  const LeaderState* leader_state(Step s) const { return find(leader_states_, s); }
+  const MeasurementReport* measurement(AgentId a, Step s) const {
+    return find(measurements_, std::make_pair(s, a));
+  }
+  const EstimateReport* estimate(AgentId a, Step s) const {
+    return find(estimates_, std::make_pair(s, a));
+  }
+
+  /// Drops every sample of a step before `step`.
+  void release_before(Step step);
+
+  /// Samples refused because one with the same key was already held.
+  std::uint64_t duplicates() const { return duplicates_; }
+
+ private:
+  template <class Map, class Key, class Value>
+  bool insert(Map& map, const Key& key, const Value& v) {
+    if (!map.emplace(key, v).second) {
+      ++duplicates_;
+      return false;
+    }
+    return true;
+  }
+  template <class Map, class Key>
+  static const typename Map::mapped_type* find(const Map& map, const Key& key) {
+    const auto it = map.find(key);
+    return it == map.end() ? nullptr : &it->second;
+  }
+
+  std::map<std::pair<Step, AgentId>, Pose> poses_;
+  std::map<std::tuple<Step, std::int32_t, AgentId>, Iterate> iterates_;
+  std::map<Step, LeaderCommand> commands_;
+  std::map<std::pair<Step, AgentId>, RoleAnnouncement> roles_;
+  std::map<Step, LeaderState> leader_states_;
+  std::map<std::pair<Step, AgentId>, MeasurementReport> measurements_;
+  std::map<std::pair<Step, AgentId>, EstimateReport> estimates_;
+  std::uint64_t duplicates_ = 0;
+};
+
+}  // namespace flockmap::protocol

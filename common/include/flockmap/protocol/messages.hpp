@@ -1,0 +1,76 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "flockmap/core/consensus.hpp"
+#include "flockmap/core/measurement.hpp"
+#include "flockmap/core/types.hpp"
+
+/// The messages of the lock-step protocol, in core types. Every transport (the in-memory bus
+/// of the reference, DDS in the processes) carries exactly these; the IDL mirrors them.
+namespace flockmap::protocol {
+
+using core::AgentId;
+using core::Step;
+using core::Vec2;
+
+/// Each agent, every step, before anything else: where it is.
+struct Pose {
+  AgentId agent = 0;
+  Step step = 0;
+  Vec2 q = Vec2::Zero();
+  Vec2 p = Vec2::Zero();
+  bool informed = false;  ///< the agent followed a leader command at an earlier step
+};
+
+/// Each agent, every consensus round of a sensing step: its filter state at that round.
+struct Iterate {
+  AgentId agent = 0;
+  Step step = 0;
+  std::int32_t round = 0;
+  std::int32_t degree = 0;      ///< |N(t)| of the sender
+  double sensing_range = 1.0;   ///< r_s of the sender (weight design 1 needs it)
+  core::ConsensusState cells;
+};
+
+/// Leader to one informed agent, every step: the virtual target.
+struct LeaderCommand {
+  AgentId recipient = 0;
+  Step step = 0;
+  Vec2 q = Vec2::Zero();
+  Vec2 p = Vec2::Zero();
+};
+
+/// An agent that received its first leader command at a selection step says so, so that
+/// every agent knows when the informed set of that step is complete (the leader itself never
+/// talks to uninformed agents).
+struct RoleAnnouncement {
+  AgentId agent = 0;
+  Step step = 0;
+};
+
+/// Leader to the monitor and tools, every step.
+struct LeaderState {
+  Step step = 0;
+  Vec2 q = Vec2::Zero();
+  Vec2 p = Vec2::Zero();
+  std::vector<AgentId> informed;  ///< sorted
+  double progress = 0.0;          ///< fraction of the path covered
+};
+
+/// Each agent, every sensing step: what it measured (for the centralised baseline).
+struct MeasurementReport {
+  AgentId agent = 0;
+  Step step = 0;
+  std::vector<core::Measurement> cells;
+};
+
+/// Each agent, every few steps: its fused map (known cells only, sorted by cell).
+struct EstimateReport {
+  AgentId agent = 0;
+  Step step = 0;
+  std::vector<core::CellEstimate> cells;
+};
+
+}  // namespace flockmap::protocol

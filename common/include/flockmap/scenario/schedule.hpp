@@ -1,0 +1,19 @@
+#pragma once
+
+#include "flockmap/protocol/schedule.hpp"
+#include "flockmap/scenario/scenario.hpp"
+
+namespace flockmap::scenario {
+
+/// The protocol schedule every process derives from the same scenario.
+inline protocol::Schedule make_schedule(const Scenario& s) {
+  protocol::Schedule out;
+  out.steps = s.total_steps();
+  out.sense_every = s.agents.sense_every;
+  out.estimate_every = s.agents.estimate_every;
+  out.rounds = s.consensus_iterations;
+  out.informed = s.agents.informed;
+  return out;
+}
+
+}  // namespace flockmap::scenario

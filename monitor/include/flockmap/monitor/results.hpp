@@ -1,0 +1,52 @@
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "flockmap/monitor/monitor_node.hpp"
+#include "flockmap/monitor/monitor_runner.hpp"
+#include "flockmap/scenario/scenario.hpp"
+
+namespace flockmap::monitor {
+
+/// Appends x with the fewest digits that read back as the same double ("nan" if NaN).
+void append_number(std::string& out, double x);
+
+/// Writes a results folder: scenario.yaml, trajectories.csv and series.csv as the run goes,
+/// map.csv and metrics.json at the end. Every number round-trips; unknown is `nan` in CSV and
+/// null in JSON (JSON has no NaN).
+class ResultsWriter final : public StepSink {
+ public:
+  /// Creates `dir` (and its parents) and opens the per-step files. Throws std::runtime_error
+  /// naming the path if it cannot.
+  ResultsWriter(std::filesystem::path dir, const scenario::Scenario& scenario);
+
+  void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& leader,
+               const SeriesRow& row) override;
+
+  /// map.csv: x, y, truth, estimate, confidence, centralised estimate per cell.
+  void write_map(const MonitorNode& node);
+  /// metrics.json; `extra` keys (wall_seconds, transport counters ...) are merged in.
+  void write_metrics(const nlohmann::json& metrics);
+  /// Flushes and closes the per-step files; throws if a write failed.
+  void close();
+
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::ofstream open(const std::string& name);
+
+  std::filesystem::path dir_;
+  std::ofstream trajectories_;
+  std::ofstream series_;
+  std::string buffer_;
+};
+
+/// The metrics every run reports (the keys of the foundation issue), from the summary.
+nlohmann::json metrics_json(const scenario::Scenario& s, const RunSummary& summary);
+
+}  // namespace flockmap::monitor

@@ -1,0 +1,136 @@
+#include "flockmap/monitor/results.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <system_error>
+
+#include <fmt/format.h>
+
+namespace flockmap::monitor {
+
+void append_number(std::string& out, double x) {
+  if (std::isnan(x)) {
+    out += "nan";
+  } else {
+    fmt::format_to(std::back_inserter(out), "{}", x);
+  }
+}
+
+namespace {
+nlohmann::json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+}  // namespace
+
+ResultsWriter::ResultsWriter(std::filesystem::path dir, const scenario::Scenario& scenario)
+    : dir_(std::move(dir)) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error(dir_.string() + ": cannot create the results folder: " + ec.message());
+  {
+    std::ofstream f = open("scenario.yaml");
+    f << scenario::to_yaml(scenario);
+    if (!f) throw std::runtime_error((dir_ / "scenario.yaml").string() + ": write failed");
+  }
+  trajectories_ = open("trajectories.csv");
+  trajectories_ << "step,agent,x,y,vx,vy,informed,target_x,target_y\n";
+  series_ = open("series.csv");
+  series_ << "step,rmse,coverage,centralized_rmse,tracking_error,mean_neighbours,components,"
+             "members\n";
+}
+
+std::ofstream ResultsWriter::open(const std::string& name) {
+  std::ofstream f(dir_ / name, std::ios::binary | std::ios::trunc);
+  if (!f) throw std::runtime_error((dir_ / name).string() + ": cannot open for writing");
+  return f;
+}
+
+void ResultsWriter::on_step(const std::vector<protocol::Pose>& poses,
+                            const protocol::LeaderState& leader, const SeriesRow& row) {
+  buffer_.clear();
+  for (const auto& p : poses) {
+    const bool informed =
+        std::binary_search(leader.informed.begin(), leader.informed.end(), p.agent);
+    fmt::format_to(std::back_inserter(buffer_), "{},{},", row.step, p.agent);
+    for (double v : {p.q.x(), p.q.y(), p.p.x(), p.p.y()}) {
+      append_number(buffer_, v);
+      buffer_ += ',';
+    }
+    buffer_ += informed ? "1," : "0,";
+    append_number(buffer_, leader.q.x());
+    buffer_ += ',';
+    append_number(buffer_, leader.q.y());
+    buffer_ += '\n';
+  }
+  trajectories_ << buffer_;
+
+  buffer_.clear();
+  fmt::format_to(std::back_inserter(buffer_), "{},", row.step);
+  for (double v : {row.rmse, row.coverage, row.centralized_rmse, row.tracking_error,
+                   row.mean_neighbours}) {
+    append_number(buffer_, v);
+    buffer_ += ',';
+  }
+  fmt::format_to(std::back_inserter(buffer_), "{},{}\n", row.components, row.members);
+  series_ << buffer_;
+}
+
+void ResultsWriter::write_map(const MonitorNode& node) {
+  std::ofstream f = open("map.csv");
+  const auto& grid = node.grid();
+  const auto& map = node.global_map();
+  const auto central = node.centralized_estimate();
+  std::string s = "x,y,truth,estimate,confidence,centralized\n";
+  for (core::CellId k = 0; k < grid.size(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const core::Vec2 c = grid.centre(k);
+    for (double v : {c.x(), c.y(), node.truth()[i], map.estimate[i]}) {
+      append_number(s, v);
+      s += ',';
+    }
+    append_number(s, map.source[i] < 0 ? std::nan("") : map.confidence[i]);
+    s += ',';
+    append_number(s, central[i]);
+    s += '\n';
+  }
+  f << s;
+  if (!f) throw std::runtime_error((dir_ / "map.csv").string() + ": write failed");
+}
+
+void ResultsWriter::write_metrics(const nlohmann::json& metrics) {
+  std::ofstream f = open("metrics.json");
+  f << metrics.dump(2) << '\n';
+  if (!f) throw std::runtime_error((dir_ / "metrics.json").string() + ": write failed");
+}
+
+void ResultsWriter::close() {
+  trajectories_.close();
+  series_.close();
+  if (trajectories_.fail() || series_.fail()) {
+    throw std::runtime_error(dir_.string() + ": writing the per-step files failed");
+  }
+}
+
+nlohmann::json metrics_json(const scenario::Scenario& s, const RunSummary& r) {
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["seed"] = s.seed;
+  j["agents"] = s.agents.count;
+  j["informed"] = s.agents.informed;
+  j["steps"] = r.steps;
+  j["weights"] = std::string(core::to_string(s.consensus.design));
+  j["temporal"] = std::string(core::to_string(s.temporal));
+  j["consensus_iterations"] = s.consensus_iterations;
+  j["rmse"] = number_or_null(r.rmse);
+  j["max_abs_error"] = number_or_null(r.max_abs_error);
+  j["coverage"] = number_or_null(r.coverage);
+  j["centralized_rmse"] = number_or_null(r.centralized_rmse);
+  j["tracking_error_mean"] = number_or_null(r.tracking_error_mean);
+  j["tracking_error_max"] = number_or_null(r.tracking_error_max);
+  j["connected_fraction"] = number_or_null(r.connected_fraction);
+  j["mean_neighbours"] = number_or_null(r.mean_neighbours);
+  return j;
+}
+
+}  // namespace flockmap::monitor

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The whole test suite: installs what is missing, builds, and runs every test through ctest.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${FLOCKMAP_BUILD_DIR:-$root/build}
+"$root/scripts/build.sh"
+cd "$build"
+ctest --output-on-failure --timeout 900 -j "$(nproc)"

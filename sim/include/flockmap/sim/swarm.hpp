@@ -1,0 +1,68 @@
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "flockmap/agent/agent_node.hpp"
+#include "flockmap/agent/agent_runner.hpp"
+#include "flockmap/leader/leader_runner.hpp"
+#include "flockmap/monitor/monitor_node.hpp"
+#include "flockmap/monitor/monitor_runner.hpp"
+#include "flockmap/scenario/scenario.hpp"
+#include "flockmap/sim/in_memory_bus.hpp"
+
+namespace flockmap::sim {
+
+/// The whole swarm in one process: N agents, the leader and the monitor, each driven by its
+/// own runner over an in-memory hub, exactly as the processes are driven over DDS.
+class InProcessSwarm {
+ public:
+  /// @pre s has been validated (load_scenario / apply_overrides).
+  explicit InProcessSwarm(const scenario::Scenario& s, std::vector<monitor::StepSink*> sinks = {});
+  ~InProcessSwarm();
+
+  /// Runs every step. Throws std::logic_error if no runner can progress (a protocol bug).
+  void run();
+  /// Runs until the monitor has completed `steps` steps (or the run ends); returns whether
+  /// the run has ended.
+  bool run_until(core::Step steps);
+
+  const monitor::MonitorNode& monitor() const { return *monitor_node_; }
+  const std::vector<std::unique_ptr<agent::AgentNode>>& agents() const { return agents_; }
+  const leader::LeaderRunner& leader() const { return *leader_; }
+  const InMemoryHub& hub() const { return hub_; }
+  const core::Grid& grid() const { return grid_; }
+  core::Step steps() const { return schedule_.steps; }
+
+ private:
+  bool all_finished() const;
+  std::string describe_stall() const;
+
+  scenario::Scenario scenario_;
+  core::Grid grid_;
+  std::shared_ptr<const std::vector<double>> truth_;
+  protocol::Schedule schedule_;
+  InMemoryHub hub_;
+  std::vector<std::unique_ptr<agent::AgentNode>> agents_;
+  std::vector<std::unique_ptr<agent::AgentRunner>> agent_runners_;
+  std::unique_ptr<leader::LeaderRunner> leader_;
+  std::unique_ptr<monitor::MonitorNode> monitor_node_;
+  std::unique_ptr<monitor::MonitorRunner> monitor_runner_;
+};
+
+/// What `flockmap sim` reports.
+struct SimOutcome {
+  monitor::RunSummary summary;
+  double wall_seconds = 0.0;
+  std::filesystem::path dir;
+};
+
+/// Runs the reference swarm and writes the results folder `dir` (scenario.yaml, map.csv,
+/// trajectories.csv, series.csv, metrics.json). `progress` (may be empty) is called with each
+/// series row as the run goes.
+SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir,
+                   const std::function<void(const monitor::SeriesRow&, core::Step total)>& progress);
+
+}  // namespace flockmap::sim

@@ -1,0 +1,97 @@
+#include "flockmap/sim/in_memory_bus.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace flockmap::sim {
+
+class InMemoryHub::Endpoint final : public protocol::Bus {
+ public:
+  Endpoint(InMemoryHub& hub, std::optional<core::AgentId> self) : hub_(hub), self_(self) {}
+
+  void publish(const protocol::Pose& m) override {
+    ++hub_.counts_.pose;
+    hub_.shared_.put(m);
+  }
+  void publish(const protocol::Iterate& m) override {
+    ++hub_.counts_.iterate;
+    hub_.counts_.iterate_cells += m.cells.size();
+    hub_.shared_.put(m);
+  }
+  void publish(const protocol::LeaderCommand& m) override {
+    ++hub_.counts_.leader_command;
+    const auto it = hub_.commands_.find(m.recipient);
+    if (it != hub_.commands_.end()) it->second.put(m);
+  }
+  void publish(const protocol::RoleAnnouncement& m) override {
+    ++hub_.counts_.role;
+    hub_.shared_.put(m);
+  }
+  void publish(const protocol::LeaderState& m) override {
+    ++hub_.counts_.leader_state;
+    hub_.shared_.put(m);
+  }
+  void publish(const protocol::MeasurementReport& m) override {
+    ++hub_.counts_.measurement;
+    hub_.shared_.put(m);
+  }
+  void publish(const protocol::EstimateReport& m) override {
+    ++hub_.counts_.estimate;
+    hub_.shared_.put(m);
+  }
+
+  const protocol::Pose* pose(core::AgentId a, core::Step s) override {
+    return hub_.shared_.pose(a, s);
+  }
+  const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override {
+    return hub_.shared_.iterate(a, s, round);
+  }
+  const protocol::LeaderCommand* leader_command(core::Step s) override {
+    if (!self_) return nullptr;
+    return hub_.commands_.at(*self_).leader_command(s);
+  }
+  bool role(core::AgentId a, core::Step s) override { return hub_.shared_.role(a, s); }
+  const protocol::LeaderState* leader_state(core::Step s) override {
+    return hub_.shared_.leader_state(s);
+  }
+  const protocol::MeasurementReport* measurement(core::AgentId a, core::Step s) override {
+    return hub_.shared_.measurement(a, s);
+  }
+  const protocol::EstimateReport* estimate(core::AgentId a, core::Step s) override {
+    return hub_.shared_.estimate(a, s);
+  }
+  std::vector<core::AgentId> members(core::Step /*step*/) override { return hub_.members_; }
+  void release_before(core::Step /*step*/) override {}  // the hub releases for everyone
+
+ private:
+  InMemoryHub& hub_;
+  std::optional<core::AgentId> self_;
+};
+
+InMemoryHub::InMemoryHub(std::vector<core::AgentId> members) : members_(std::move(members)) {
+  for (core::AgentId id : members_) {
+    commands_[id];
+    agent_endpoints_[id] = std::make_unique<Endpoint>(*this, id);
+  }
+  observer_ = std::make_unique<Endpoint>(*this, std::nullopt);
+}
+
+InMemoryHub::~InMemoryHub() = default;
+
+protocol::Bus& InMemoryHub::agent(core::AgentId id) {
+  const auto it = agent_endpoints_.find(id);
+  if (it == agent_endpoints_.end()) {
+    throw std::out_of_range("no agent " + std::to_string(id) + " on this hub");
+  }
+  return *it->second;
+}
+
+protocol::Bus& InMemoryHub::observer() { return *observer_; }
+
+void InMemoryHub::release_before(core::Step step) {
+  shared_.release_before(step);
+  for (auto& [id, box] : commands_) box.release_before(step);
+}
+
+}  // namespace flockmap::sim

@@ -1,0 +1,125 @@
+#include "flockmap/sim/swarm.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "flockmap/agent/factory.hpp"
+#include "flockmap/monitor/results.hpp"
+#include "flockmap/scenario/schedule.hpp"
+
+namespace flockmap::sim {
+
+namespace {
+std::vector<core::AgentId> agent_ids(int n) {
+  std::vector<core::AgentId> ids(static_cast<std::size_t>(n));
+  std::iota(ids.begin(), ids.end(), 0);
+  return ids;
+}
+}  // namespace
+
+InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor::StepSink*> sinks)
+    : scenario_(s),
+      grid_(s.make_grid()),
+      truth_(std::make_shared<const std::vector<double>>(grid_.sample(*s.make_field()))),
+      schedule_(scenario::make_schedule(s)),
+      hub_(agent_ids(s.agents.count)) {
+  const std::vector<core::Vec2> starts = s.start_positions();
+  for (core::AgentId id = 0; id < s.agents.count; ++id) {
+    agents_.push_back(agent::make_simulated_agent(s, id, starts[static_cast<std::size_t>(id)],
+                                                  grid_, truth_));
+    agent_runners_.push_back(
+        std::make_unique<agent::AgentRunner>(*agents_.back(), hub_.agent(id), schedule_));
+  }
+  leader_ = std::make_unique<leader::LeaderRunner>(hub_.observer(), s.make_path(), schedule_, s.dt);
+  monitor_node_ = std::make_unique<monitor::MonitorNode>(grid_, *truth_, s.agents.comm_range);
+  monitor_runner_ = std::make_unique<monitor::MonitorRunner>(*monitor_node_, hub_.observer(),
+                                                             schedule_, std::move(sinks));
+}
+
+InProcessSwarm::~InProcessSwarm() = default;
+
+bool InProcessSwarm::all_finished() const {
+  return monitor_runner_->finished() && leader_->finished() &&
+         std::all_of(agent_runners_.begin(), agent_runners_.end(),
+                     [](const auto& r) { return r->finished(); });
+}
+
+std::string InProcessSwarm::describe_stall() const {
+  std::ostringstream out;
+  out << "the in-process swarm stalled (protocol error):";
+  for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
+    const auto& r = *agent_runners_[i];
+    out << " agent " << i << " at step " << r.step() << " " << agent::to_string(r.phase()) << ";";
+  }
+  out << " leader at step " << leader_->step() << "; monitor at step " << monitor_runner_->step();
+  return out.str();
+}
+
+bool InProcessSwarm::run_until(core::Step steps) {
+  while (!all_finished() && monitor_runner_->step() < steps) {
+    bool progressed = false;
+    for (auto& r : agent_runners_) progressed = r->poll() || progressed;
+    progressed = leader_->poll() || progressed;
+    progressed = monitor_runner_->poll() || progressed;
+    if (!progressed) throw std::logic_error(describe_stall());
+    core::Step oldest = std::min(leader_->step(), monitor_runner_->step());
+    for (const auto& r : agent_runners_) oldest = std::min(oldest, r->step());
+    hub_.release_before(oldest);
+  }
+  return all_finished();
+}
+
+void InProcessSwarm::run() { run_until(schedule_.steps); }
+
+namespace {
+// Forwards series rows to a progress callback.
+class ProgressSink final : public monitor::StepSink {
+ public:
+  ProgressSink(std::function<void(const monitor::SeriesRow&, core::Step)> f, core::Step total)
+      : f_(std::move(f)), total_(total) {}
+  void on_step(const std::vector<protocol::Pose>& /*poses*/,
+               const protocol::LeaderState& /*leader*/, const monitor::SeriesRow& row) override {
+    if (f_) f_(row, total_);
+  }
+
+ private:
+  std::function<void(const monitor::SeriesRow&, core::Step)> f_;
+  core::Step total_;
+};
+}  // namespace
+
+SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir,
+                   const std::function<void(const monitor::SeriesRow&, core::Step)>& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  monitor::ResultsWriter writer(dir, s);
+  ProgressSink progress_sink(progress, s.total_steps());
+  InProcessSwarm swarm(s, {&writer, &progress_sink});
+  swarm.run();
+  writer.write_map(swarm.monitor());
+  writer.close();
+  SimOutcome out;
+  out.summary = swarm.monitor().summary();
+  out.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.dir = dir;
+  nlohmann::json metrics = monitor::metrics_json(s, out.summary);
+  metrics["mode"] = "sim";
+  metrics["wall_seconds"] = out.wall_seconds;
+  metrics["informed_replacements"] = swarm.leader().replacements();
+  const auto& c = swarm.hub().counts();
+  metrics["bus_samples"] = {{"pose", c.pose},
+                            {"iterate", c.iterate},
+                            {"iterate_cells", c.iterate_cells},
+                            {"leader_command", c.leader_command},
+                            {"role", c.role},
+                            {"leader_state", c.leader_state},
+                            {"measurement", c.measurement},
+                            {"estimate", c.estimate}};
+  writer.write_metrics(metrics);
+  return out;
+}
+
+}  // namespace flockmap::sim
