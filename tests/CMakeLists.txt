@@ -7,3 +7,10 @@ function(flockmap_add_test name source)
 endfunction()
 
 flockmap_add_test(test_scenario scenario/test_scenario.cpp flockmap::scenario)
+flockmap_add_test(test_swarm sim/test_swarm.cpp flockmap::sim)
+flockmap_add_test(test_flock_settle sim/test_flock_settle.cpp flockmap::scenario)
+
+# Command-line and scenario errors, through the real binary.
+add_test(NAME cli_bad_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:flockmap>
+                 ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml)

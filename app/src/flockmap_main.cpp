@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <system_error>
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -56,6 +57,9 @@ int main(int argc, char** argv) {
     if (sim->parsed()) {
       const scenario::Scenario s = app::resolve_scenario(sim_opts);
       const std::string out = sim_out.empty() ? default_out_dir(s, "sim") : sim_out;
+      std::error_code ec;
+      std::filesystem::create_directories(out, ec);
+      if (ec) throw scenario::ScenarioError("command line", "--out", out + ": " + ec.message());
       const bool tty = !quiet && isatty(STDERR_FILENO);
       const auto outcome = sim::run_sim(s, out, [&](const monitor::SeriesRow& row, core::Step total) {
         if (tty && (row.step % 100 == 0 || row.step + 1 == total)) {

@@ -1,5 +1,6 @@
 #include "flockmap/app/options.hpp"
 
+#include <charconv>
 #include <exception>
 #include <iostream>
 
@@ -11,7 +12,7 @@ void add_scenario_options(CLI::App& app, ScenarioOptions& o, bool with_overrides
   if (!with_overrides) return;
   app.add_option("--agents", o.agents, "number of agents (overrides agents.count)")
       ->check(CLI::Range(1, 100000));
-  app.add_option("--seed", o.seed, "master random seed (overrides seed)");
+  app.add_option("--seed", o.seed, "master random seed, 0 to 2^64-1 (overrides seed)");
   app.add_option("--weights", o.weights, "consensus weights: ratio, wd1 or wd2")
       ->check(CLI::IsMember({"ratio", "wd1", "wd2"}));
   app.add_option("--temporal", o.temporal, "temporal fusion: weighted or average")
@@ -23,7 +24,16 @@ scenario::Scenario resolve_scenario(const ScenarioOptions& o) {
       o.scenario.empty() ? scenario::builtin_paper_scenario() : scenario::load_scenario(o.scenario);
   scenario::Overrides ov;
   ov.agents = o.agents;
-  ov.seed = o.seed;
+  if (!o.seed.empty()) {
+    std::uint64_t seed = 0;
+    const char* end = o.seed.data() + o.seed.size();
+    const auto [ptr, ec] = std::from_chars(o.seed.data(), end, seed);
+    if (ec != std::errc() || ptr != end) {
+      throw scenario::ScenarioError("command line", "--seed",
+                                    "expected a whole number from 0 to 2^64-1, got '" + o.seed + "'");
+    }
+    ov.seed = seed;
+  }
   if (!o.weights.empty()) {
     core::WeightDesign w;
     if (!core::parse_weight_design(o.weights, w)) {
@@ -58,7 +68,7 @@ int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& b
   try {
     return body();
   } catch (const scenario::ScenarioError& e) {
-    std::cerr << app.get_name() << ": bad scenario: " << e.what() << "\n";
+    std::cerr << app.get_name() << ": bad input: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << app.get_name() << ": error: " << e.what() << "\n";

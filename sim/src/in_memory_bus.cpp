@@ -12,33 +12,36 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
 
   void publish(const protocol::Pose& m) override {
     ++hub_.counts_.pose;
-    hub_.shared_.put(m);
+    hub_.deliver([this, m] { hub_.shared_.put(m); });
   }
   void publish(const protocol::Iterate& m) override {
     ++hub_.counts_.iterate;
     hub_.counts_.iterate_cells += m.cells.size();
-    hub_.shared_.put(m);
+    hub_.deliver([this, m] { hub_.shared_.put(m); });
   }
   void publish(const protocol::LeaderCommand& m) override {
     ++hub_.counts_.leader_command;
     const auto it = hub_.commands_.find(m.recipient);
-    if (it != hub_.commands_.end()) it->second.put(m);
+    if (it != hub_.commands_.end()) {
+      protocol::Mailbox* box = &it->second;
+      hub_.deliver([box, m] { box->put(m); });
+    }
   }
   void publish(const protocol::RoleAnnouncement& m) override {
     ++hub_.counts_.role;
-    hub_.shared_.put(m);
+    hub_.deliver([this, m] { hub_.shared_.put(m); });
   }
   void publish(const protocol::LeaderState& m) override {
     ++hub_.counts_.leader_state;
-    hub_.shared_.put(m);
+    hub_.deliver([this, m] { hub_.shared_.put(m); });
   }
   void publish(const protocol::MeasurementReport& m) override {
     ++hub_.counts_.measurement;
-    hub_.shared_.put(m);
+    hub_.deliver([this, m] { hub_.shared_.put(m); });
   }
   void publish(const protocol::EstimateReport& m) override {
     ++hub_.counts_.estimate;
-    hub_.shared_.put(m);
+    hub_.deliver([this, m] { hub_.shared_.put(m); });
   }
 
   const protocol::Pose* pose(core::AgentId a, core::Step s) override {
@@ -88,6 +91,28 @@ protocol::Bus& InMemoryHub::agent(core::AgentId id) {
 }
 
 protocol::Bus& InMemoryHub::observer() { return *observer_; }
+
+void InMemoryHub::deliver(std::function<void()> put) {
+  if (jitter_) {
+    pending_.push_back(std::move(put));
+  } else {
+    put();
+  }
+}
+
+void InMemoryHub::enable_jitter(std::uint64_t seed) { jitter_ = std::make_unique<core::Rng>(seed); }
+
+std::size_t InMemoryHub::pump() {
+  if (pending_.empty()) return 0;
+  // Shuffle, then deliver a random-sized prefix (at least one sample).
+  for (std::size_t i = pending_.size() - 1; i > 0; --i) {
+    std::swap(pending_[i], pending_[jitter_->next_u64() % (i + 1)]);
+  }
+  const std::size_t n = 1 + jitter_->next_u64() % pending_.size();
+  for (std::size_t i = 0; i < n; ++i) pending_[i]();
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(n));
+  return n;
+}
 
 void InMemoryHub::release_before(core::Step step) {
   shared_.release_before(step);

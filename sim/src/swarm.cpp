@@ -61,9 +61,26 @@ std::string InProcessSwarm::describe_stall() const {
 bool InProcessSwarm::run_until(core::Step steps) {
   while (!all_finished() && monitor_runner_->step() < steps) {
     bool progressed = false;
-    for (auto& r : agent_runners_) progressed = r->poll() || progressed;
-    progressed = leader_->poll() || progressed;
-    progressed = monitor_runner_->poll() || progressed;
+    if (shuffle_) {
+      // Slots 0..N-1 are the agents, N the leader, N+1 the monitor; Fisher-Yates each pass.
+      const std::size_t n = agent_runners_.size();
+      std::vector<std::size_t> order(n + 2);
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      for (std::size_t i = order.size() - 1; i > 0; --i) {
+        std::swap(order[i], order[shuffle_->next_u64() % (i + 1)]);
+      }
+      for (std::size_t slot : order) {
+        const bool p = slot < n        ? agent_runners_[slot]->poll()
+                       : slot == n     ? leader_->poll()
+                                       : monitor_runner_->poll();
+        progressed = p || progressed;
+      }
+    } else {
+      for (auto& r : agent_runners_) progressed = r->poll() || progressed;
+      progressed = leader_->poll() || progressed;
+      progressed = monitor_runner_->poll() || progressed;
+    }
+    if (hub_.pump() > 0) progressed = true;
     if (!progressed) throw std::logic_error(describe_stall());
     core::Step oldest = std::min(leader_->step(), monitor_runner_->step());
     for (const auto& r : agent_runners_) oldest = std::min(oldest, r->step());
@@ -73,6 +90,10 @@ bool InProcessSwarm::run_until(core::Step steps) {
 }
 
 void InProcessSwarm::run() { run_until(schedule_.steps); }
+
+void InProcessSwarm::shuffle_poll_order(std::uint64_t seed) {
+  shuffle_ = std::make_unique<core::Rng>(seed);
+}
 
 namespace {
 // Forwards series rows to a progress callback.

@@ -20,7 +20,7 @@ inline constexpr int kExitBadInput = 2;    ///< bad input; the reason is on stde
 struct ScenarioOptions {
   std::string scenario;  ///< empty: the built-in paper scenario
   std::optional<int> agents;
-  std::optional<std::uint64_t> seed;
+  std::string seed;  ///< empty: the scenario's; parsed by resolve_scenario
   std::string weights;
   std::string temporal;
 };

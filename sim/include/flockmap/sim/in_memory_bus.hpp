@@ -1,11 +1,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
 #include <vector>
 
+#include "flockmap/core/random.hpp"
 #include "flockmap/protocol/bus.hpp"
 #include "flockmap/protocol/mailbox.hpp"
 
@@ -34,6 +36,13 @@ class InMemoryHub {
 
   /// Drops samples of steps before `step` (when every endpoint is past them).
   void release_before(core::Step step);
+
+  /// From now on published samples are held back and delivered by pump() in a random order
+  /// (seeded), like a network that delays and reorders: results must not change.
+  void enable_jitter(std::uint64_t seed);
+  /// Delivers a random part (at least one) of the held-back samples; returns how many.
+  std::size_t pump();
+  std::size_t pending() const { return pending_.size(); }
   const TopicCounts& counts() const { return counts_; }
 
  private:
@@ -46,6 +55,10 @@ class InMemoryHub {
   std::map<core::AgentId, std::unique_ptr<Endpoint>> agent_endpoints_;
   std::unique_ptr<Endpoint> observer_;
   TopicCounts counts_;
+  std::unique_ptr<core::Rng> jitter_;
+  std::vector<std::function<void()>> pending_;
+
+  void deliver(std::function<void()> put);
 };
 
 }  // namespace flockmap::sim

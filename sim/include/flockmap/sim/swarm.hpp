@@ -7,6 +7,7 @@
 
 #include "flockmap/agent/agent_node.hpp"
 #include "flockmap/agent/agent_runner.hpp"
+#include "flockmap/core/random.hpp"
 #include "flockmap/leader/leader_runner.hpp"
 #include "flockmap/monitor/monitor_node.hpp"
 #include "flockmap/monitor/monitor_runner.hpp"
@@ -23,6 +24,10 @@ class InProcessSwarm {
   explicit InProcessSwarm(const scenario::Scenario& s, std::vector<monitor::StepSink*> sinks = {});
   ~InProcessSwarm();
 
+  /// Polls the runners in an order shuffled by `seed` on every pass instead of agents,
+  /// leader, monitor. The results must not change: nothing may depend on delivery order.
+  void shuffle_poll_order(std::uint64_t seed);
+
   /// Runs every step. Throws std::logic_error if no runner can progress (a protocol bug).
   void run();
   /// Runs until the monitor has completed `steps` steps (or the run ends); returns whether
@@ -33,6 +38,7 @@ class InProcessSwarm {
   const std::vector<std::unique_ptr<agent::AgentNode>>& agents() const { return agents_; }
   const leader::LeaderRunner& leader() const { return *leader_; }
   const InMemoryHub& hub() const { return hub_; }
+  InMemoryHub& hub() { return hub_; }
   const core::Grid& grid() const { return grid_; }
   core::Step steps() const { return schedule_.steps; }
 
@@ -50,6 +56,7 @@ class InProcessSwarm {
   std::unique_ptr<leader::LeaderRunner> leader_;
   std::unique_ptr<monitor::MonitorNode> monitor_node_;
   std::unique_ptr<monitor::MonitorRunner> monitor_runner_;
+  std::unique_ptr<core::Rng> shuffle_;
 };
 
 /// What `flockmap sim` reports.
