@@ -19,18 +19,9 @@ std::string compose_message(const std::string& source, const std::string& key,
   return source + ": " + key + ": " + reason;
 }
 
-constexpr int kMaxStartDraws = 1000;
+constexpr int kMaxStartDraws = 100;
+constexpr int kMaxPlacementAttempts = 1000;
 
-// No two agents closer than `min`: robots cannot start on top of each other, and the
-// alpha-lattice's repulsion between close agents would scatter the flock.
-bool well_separated(const std::vector<core::Vec2>& q, double min) {
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    for (std::size_t j = i + 1; j < q.size(); ++j) {
-      if ((q[i] - q[j]).norm() < min) return false;
-    }
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -87,30 +78,48 @@ core::Step Scenario::total_steps() const {
 std::vector<core::Vec2> Scenario::start_positions() const {
   if (!agents.positions.empty()) return agents.positions;
 
+  // Random sequential placement: each agent uniformly in the region, re-drawn until it is at
+  // least d / 2 from every agent placed before it and within comm_range of one of them, so
+  // the start is connected and nobody starts on top of anybody. A whole draw that gets stuck
+  // starts over.
   const auto n = static_cast<std::size_t>(std::max(agents.count, 0));
   core::Rng rng(core::derive_seed(seed, core::kStartPositionStream));
-  std::vector<core::Vec2> positions(n);
   const double min_separation = 0.5 * flocking.d;
+  const double r2 = agents.comm_range * agents.comm_range;
+  std::vector<core::Vec2> positions;
+  positions.reserve(n);
   for (int draw = 0; draw < kMaxStartDraws; ++draw) {
-    for (auto& q : positions) {
-      const double x = rng.uniform(agents.start_x_min, agents.start_x_max);
-      const double y = rng.uniform(agents.start_y_min, agents.start_y_max);
-      q = core::Vec2(x, y);
+    positions.clear();
+    while (positions.size() < n) {
+      bool placed = false;
+      for (int attempt = 0; attempt < kMaxPlacementAttempts && !placed; ++attempt) {
+        const double x = rng.uniform(agents.start_x_min, agents.start_x_max);
+        const double y = rng.uniform(agents.start_y_min, agents.start_y_max);
+        const core::Vec2 q(x, y);
+        bool linked = positions.empty();
+        bool clear = true;
+        for (const auto& other : positions) {
+          const double d2 = (other - q).squaredNorm();
+          clear = clear && d2 >= min_separation * min_separation;
+          linked = linked || d2 <= r2;
+        }
+        if (clear && linked) {
+          positions.push_back(q);
+          placed = true;
+        }
+      }
+      if (!placed) break;
     }
-    if (well_separated(positions, min_separation) &&
-        (n <= 1 ||
-         core::connected_components(core::neighbour_sets(positions, agents.comm_range)) == 1)) {
-      return positions;
-    }
+    if (positions.size() == n) return positions;
   }
   throw ScenarioError(
       source, "agents.start_region",
-      fmt::format("no start found in {} draws in which the {} agents are connected (comm_range "
-                  "{}) and at least d / 2 = {} apart, in a {} x {} region; make the region "
-                  "smaller (or larger, if it is too crowded)",
-                  kMaxStartDraws, agents.count, agents.comm_range, min_separation,
-                  agents.start_x_max - agents.start_x_min,
-                  agents.start_y_max - agents.start_y_min));
+      fmt::format("could not place {} agents in the {} x {} region, each at least d / 2 = {} "
+                  "from the others and within comm_range {} of one of them ({} attempts); "
+                  "make the region larger if it is crowded, smaller if it is sparse",
+                  agents.count, agents.start_x_max - agents.start_x_min,
+                  agents.start_y_max - agents.start_y_min, min_separation, agents.comm_range,
+                  kMaxStartDraws * kMaxPlacementAttempts));
 }
 
 double Scenario::min_sensing_range() const {

@@ -653,6 +653,16 @@ void apply_overrides(Scenario& s, const Overrides& o) {
                                       "agents.sensing_range",
                                       n, ranges.size()));
     }
+    if (s.agents.positions.empty() && n != s.agents.count) {
+      // Keep the file's start density: scale the region's area by n / count about its top
+      // edge's centre, so a larger swarm still starts below where the region's top was.
+      const double f = std::sqrt(static_cast<double>(n) / s.agents.count);
+      const double cx = 0.5 * (s.agents.start_x_min + s.agents.start_x_max);
+      const double half = 0.5 * f * (s.agents.start_x_max - s.agents.start_x_min);
+      s.agents.start_x_min = cx - half;
+      s.agents.start_x_max = cx + half;
+      s.agents.start_y_min = s.agents.start_y_max - f * (s.agents.start_y_max - s.agents.start_y_min);
+    }
     s.agents.count = n;
   }
   if (o.seed) s.seed = *o.seed;

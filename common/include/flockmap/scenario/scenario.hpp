@@ -72,9 +72,10 @@ struct Scenario {
   core::SweepPath make_path() const;
   /// The number of steps the run takes.
   core::Step total_steps() const;
-  /// Start positions of all agents: the explicit list or the seeded sample of the start region
-  /// (re-drawn until the communication graph is connected and no two agents are closer than
-  /// d / 2; throws ScenarioError if 1000 draws fail).
+  /// Start positions of all agents: the explicit list, or a seeded random sequential placement
+  /// in the start region in which each agent is at least d / 2 from the others and within
+  /// comm_range of an earlier one (so the start is connected). Throws ScenarioError if the
+  /// region cannot hold them.
   std::vector<core::Vec2> start_positions() const;
   double min_sensing_range() const;
 };
@@ -108,7 +109,9 @@ struct Overrides {
   std::optional<core::TemporalMode> temporal;
 };
 /// Applies overrides and re-validates (for instance --agents against agents.positions, or
-/// informed > agents). Throws ScenarioError with key "--agents" etc.
+/// informed > agents). --agents N scales a start region's area by N / count (about the centre
+/// of its top edge) so the swarm starts as densely as the file says. Throws ScenarioError
+/// with key "--agents" etc.
 void apply_overrides(Scenario& s, const Overrides& o);
 
 /// The resolved scenario as YAML in the file format (every value filled in), such that
