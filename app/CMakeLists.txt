@@ -6,6 +6,9 @@ target_include_directories(flockmap_cli PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT
 target_link_libraries(flockmap_cli PUBLIC flockmap::scenario CLI11::CLI11 PRIVATE flockmap::warnings)
 add_library(flockmap::cli ALIAS flockmap_cli)
 
-add_executable(flockmap src/flockmap_main.cpp)
+add_executable(flockmap
+  src/cmd_sim.cpp
+  src/flockmap_main.cpp
+)
 target_link_libraries(flockmap PRIVATE flockmap::cli flockmap::sim fmt::fmt flockmap::warnings)
 install(TARGETS flockmap RUNTIME DESTINATION bin)

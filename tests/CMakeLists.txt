@@ -15,3 +15,4 @@ add_test(NAME cli_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:flockmap>
                  ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml)
 flockmap_add_test(test_consensus core/test_consensus.cpp flockmap::core)
+flockmap_add_test(test_fusion core/test_fusion.cpp flockmap::core)

@@ -1,6 +1,9 @@
 #include "flockmap/app/options.hpp"
 
 #include <charconv>
+#include <ctime>
+#include <filesystem>
+#include <system_error>
 #include <exception>
 #include <iostream>
 
@@ -50,6 +53,22 @@ scenario::Scenario resolve_scenario(const ScenarioOptions& o) {
   }
   scenario::apply_overrides(s, ov);
   return s;
+}
+
+std::string prepare_out_dir(const std::string& out, const scenario::Scenario& s, const char* mode) {
+  std::string dir = out;
+  if (dir.empty()) {
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    localtime_r(&now, &tm);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+    dir = "results/" + s.name + "-" + mode + "-" + stamp;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw scenario::ScenarioError("command line", "--out", dir + ": " + ec.message());
+  return dir;
 }
 
 int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {

@@ -30,6 +30,10 @@ void add_scenario_options(CLI::App& app, ScenarioOptions& o, bool with_overrides
 /// Loads the scenario and applies the overrides. Throws scenario::ScenarioError.
 scenario::Scenario resolve_scenario(const ScenarioOptions& o);
 
+/// The results folder to write: `out`, or results/NAME-MODE-TIMESTAMP when empty; created
+/// here (with its parents). Throws scenario::ScenarioError on key --out if it cannot be.
+std::string prepare_out_dir(const std::string& out, const scenario::Scenario& s, const char* mode);
+
 /// Parses argv with CLI11 and runs `body`, mapping outcomes to exit statuses: --help 0, a
 /// command-line or scenario error 2 (message on stderr, prefixed with the program name).
 int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
