@@ -16,3 +16,5 @@ add_test(NAME cli_bad_input
                  ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml)
 flockmap_add_test(test_consensus core/test_consensus.cpp flockmap::core)
 flockmap_add_test(test_fusion core/test_fusion.cpp flockmap::core)
+flockmap_add_test(test_flocking core/test_flocking.cpp flockmap::core)
+flockmap_add_test(test_field_grid core/test_field_grid.cpp flockmap::core)

@@ -252,8 +252,7 @@ inline std::vector<core::ConsensusState> sparse_round(
     std::vector<core::NodeView> neighbours;
     for (int j : adj[i]) {
       const auto uj = static_cast<std::size_t>(j);
-      neighbours.push_back(
-          {j, static_cast<int>(adj[uj].size()), range[uj], &states[uj]});
+      neighbours.push_back({j, static_cast<int>(adj[uj].size()), range[uj], &states[uj]});
     }
     out[i] = core::consensus_update(self, neighbours, p, round);
   }

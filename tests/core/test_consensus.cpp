@@ -59,10 +59,10 @@ struct PaperSetup {
   double r = 0.0;
   std::vector<Vec2> q;
   Adjacency adj;
-  int low = -1;             ///< the node with exactly 4 neighbours
-  std::vector<double> v;    ///< V_i
-  std::vector<double> m;    ///< m_i = F + N(0, V_i)
-  std::vector<double> y0;   ///< filter 2: F + N(0, 1)
+  int low = -1;            ///< the node with exactly 4 neighbours
+  std::vector<double> v;   ///< V_i
+  std::vector<double> m;   ///< m_i = F + N(0, V_i)
+  std::vector<double> y0;  ///< filter 2: F + N(0, 1)
   std::vector<double> range;
 };
 
@@ -164,9 +164,9 @@ double reading(const ConsensusState& st, WeightDesign d) {
 }
 
 /// trace[l][i]: node i's reading (or its y when `confidence`) after l rounds, l = 0 .. rounds.
-std::vector<std::vector<double>> run_trace(std::vector<ConsensusState> states,
-                                           const PaperSetup& s, const ConsensusParams& p,
-                                           int rounds, bool confidence = false) {
+std::vector<std::vector<double>> run_trace(std::vector<ConsensusState> states, const PaperSetup& s,
+                                           const ConsensusParams& p, int rounds,
+                                           bool confidence = false) {
   std::vector<std::vector<double>> trace;
   auto record = [&] {
     std::vector<double> row;
@@ -260,7 +260,8 @@ TEST_CASE("consensus_init gives x(0), y(0) of each design", "[consensus]") {
   const std::vector<Measurement> meas{{2, 7.0, 0.25}, {5, -3.0, 0.5}};
   const double r = 1.6;
   SECTION("ratio: a = m / V, b = 1 / V") {
-    const ConsensusState s = flockmap::core::consensus_init(meas, r, params_for(WeightDesign::ratio));
+    const ConsensusState s =
+        flockmap::core::consensus_init(meas, r, params_for(WeightDesign::ratio));
     REQUIRE(s.size() == 2);
     CHECK(s[0].cell == 2);
     CHECK(s[0].x == 28.0);
@@ -545,7 +546,7 @@ std::string describe(const Adjacency& adj) {
 
 TEST_CASE("Sparse consensus equals the dense iteration bit for bit", "[consensus][sparse]") {
   constexpr int kRounds = 12;
-  int compared = 0;
+  int compared = 0, out_of_reach = 0;
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     for (int variant = 0; variant < 2; ++variant) {
       ConsensusParams base;
@@ -576,8 +577,7 @@ TEST_CASE("Sparse consensus equals the dense iteration bit for bit", "[consensus
         DenseState dense = flockmap::test::dense_init(prob, p);
         std::vector<ConsensusState> sparse;
         for (int i = 0; i < n; ++i) {
-          sparse.push_back(
-              flockmap::core::consensus_init(prob.measurements(i), prob.range[i], p));
+          sparse.push_back(flockmap::core::consensus_init(prob.measurements(i), prob.range[i], p));
         }
         int mismatches = 0, presence_errors = 0, order_errors = 0;
         std::string first;
@@ -585,12 +585,15 @@ TEST_CASE("Sparse consensus equals the dense iteration bit for bit", "[consensus
           for (int i = 0; i < n; ++i) {
             const auto ui = static_cast<std::size_t>(i);
             const ConsensusState& st = sparse[ui];
-            for (std::size_t c = 1; c < st.size(); ++c) order_errors += st[c - 1].cell >= st[c].cell;
+            for (std::size_t c = 1; c < st.size(); ++c)
+              order_errors += st[c - 1].cell >= st[c].cell;
             std::size_t pos = 0;
             for (int k = 0; k < prob.cells(); ++k) {
               const auto uk = static_cast<std::size_t>(k);
               const bool present = pos < st.size() && st[pos].cell == k;
               if (present != reached(i, k, l)) ++presence_errors;
+              // observed by somebody, but not yet within l hops of agent i
+              if (!reached(i, k, l) && reached(i, k, kRounds)) ++out_of_reach;
               const double sx = present ? st[pos].x : 0.0;
               const double sy = present ? st[pos].y : 0.0;
               const double sv = present ? st[pos].variance : 0.0;
@@ -620,5 +623,9 @@ TEST_CASE("Sparse consensus equals the dense iteration bit for bit", "[consensus
       }
     }
   }
-  std::printf("sparse vs dense: %d (agent, cell, round) values compared bit for bit\n", compared);
+  std::printf(
+      "sparse vs dense: %d (agent, cell, round) values compared bit for bit, %d of them absent "
+      "because the information had not reached the agent yet\n",
+      compared, out_of_reach);
+  CHECK(out_of_reach > 0);
 }

@@ -242,9 +242,10 @@ TEST_CASE("Converged ratio consensus plus weighted fusion equals centralised fus
       CHECK(close_rel(average[i].confidence(k), weighted[i].confidence(k), 1e-15));
     }
   }
-  std::printf("fusion swarm: %d cells known, %d unknown, %d (agent, cell) pairs known only "
-              "through neighbours\n",
-              cells - unknown, unknown, foreign);
+  std::printf(
+      "fusion swarm: %d cells known, %d unknown, %d (agent, cell) pairs known only "
+      "through neighbours\n",
+      cells - unknown, unknown, foreign);
   CHECK(unknown > 0);
   CHECK(foreign > 0);
 }

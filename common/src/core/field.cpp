@@ -63,7 +63,7 @@ double LatticeField::at(const Vec2& z) const {
   const double fx = (z.x() - x0_) / dx_;
   const double fy = (z.y() - y0_) / dy_;
   constexpr double kSlack = 1e-9;
-  if (fx < -kSlack || fy < -kSlack || fx > nx_ - 1 + kSlack || fy > ny_ - 1 + kSlack) {
+  if (!std::isfinite(fx) || !std::isfinite(fy) || fx < -kSlack || fy < -kSlack || fx > nx_ - 1 + kSlack || fy > ny_ - 1 + kSlack) {
     throw std::out_of_range("point outside the field's lattice");
   }
   const int ix = std::min(std::max(static_cast<int>(std::floor(fx)), 0), nx_ - 2);

@@ -41,7 +41,11 @@ Vec2 Grid::centre(CellId k) const {
 
 void Grid::cells_within(const Vec2& q, double r, std::vector<CellId>& out) const {
   out.clear();
-  if (!(r >= 0.0) || !q.allFinite()) return;
+  if (!(r >= 0.0) || !std::isfinite(r) || !q.allFinite()) return;
+  // Entirely outside the grid (this also keeps the index arithmetic below within int).
+  if (q.x() + r < x_min_ || q.x() - r > x_max() || q.y() + r < y_min_ || q.y() - r > y_max()) {
+    return;
+  }
   const int iy0 = std::max(0, static_cast<int>(std::ceil((q.y() - r - y_min_) / spacing_)) - 1);
   const int iy1 =
       std::min(ny_ - 1, static_cast<int>(std::floor((q.y() + r - y_min_) / spacing_)) + 1);

@@ -56,8 +56,9 @@ ConsensusState consensus_init(const std::vector<Measurement>& measurements, doub
 
 /// One iteration of (7) and (25) at agent `self`, given the neighbours' iterates of the same
 /// round, sorted by id (the summation order). `round` is the iteration index l (0-based).
-/// With no neighbours the state is returned unchanged. Equal, cell for cell, to the dense
-/// iteration over all cells (up to the sign of zero).
+/// With no neighbours the values are kept (except that weight design 1 still sets its
+/// y(0) := w_ii = 1 at round 0). Equal, cell for cell, to the dense iteration over all cells
+/// (up to the sign of zero).
 ///
 /// Weight design 1: at round 0 w_ii is first known, so y(0) := w_ii there and the confidence
 /// filter runs from round 1 on (L - 1 iterations in L rounds).
