@@ -28,12 +28,18 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
 
+# Every executable in one folder, so `flockmap run` finds the processes it spawns beside it.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(agent)
 add_subdirectory(leader)
 add_subdirectory(monitor)
 add_subdirectory(sim)
+add_subdirectory(plot)
 add_subdirectory(app)
 
 if(FLOCKMAP_BUILD_TESTS)

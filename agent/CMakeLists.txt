@@ -8,3 +8,7 @@ add_library(flockmap_agent_node
 target_include_directories(flockmap_agent_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flockmap_agent_node PUBLIC flockmap::core flockmap::protocol flockmap::scenario PRIVATE flockmap::warnings)
 add_library(flockmap::agent_node ALIAS flockmap_agent_node)
+
+add_executable(flockmap-agent src/main.cpp)
+target_link_libraries(flockmap-agent PRIVATE flockmap::agent_node flockmap::process flockmap::warnings)
+install(TARGETS flockmap-agent RUNTIME DESTINATION bin)

@@ -5,7 +5,7 @@
 # usage: bench/sim_throughput.sh [REPEATS]   (after scripts/build.sh)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-flockmap=${FLOCKMAP_BIN:-$root/build/app/flockmap}
+flockmap=${FLOCKMAP_BIN:-$root/build/bin/flockmap}
 repeats=${1:-3}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

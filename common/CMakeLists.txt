@@ -41,3 +41,14 @@ add_library(flockmap_protocol
 target_include_directories(flockmap_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flockmap_protocol PUBLIC flockmap::core PRIVATE flockmap::warnings)
 add_library(flockmap::protocol ALIAS flockmap_protocol)
+
+# The DDS glue: participant profiles, wire conversions with validation, and the Bus over
+# Fast DDS that the processes use.
+add_library(flockmap_dds
+  src/dds/convert.cpp
+  src/dds/dds_bus.cpp
+  src/dds/participant.cpp
+)
+target_include_directories(flockmap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(flockmap_dds PUBLIC flockmap::protocol flockmap::wire fastrtps PRIVATE flockmap::warnings)
+add_library(flockmap::dds ALIAS flockmap_dds)

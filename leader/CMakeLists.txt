@@ -5,3 +5,7 @@ add_library(flockmap_leader_node
 target_include_directories(flockmap_leader_node PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flockmap_leader_node PUBLIC flockmap::core flockmap::protocol PRIVATE flockmap::warnings)
 add_library(flockmap::leader_node ALIAS flockmap_leader_node)
+
+add_executable(flockmap-leader src/main.cpp)
+target_link_libraries(flockmap-leader PRIVATE flockmap::leader_node flockmap::process flockmap::scenario flockmap::warnings)
+install(TARGETS flockmap-leader RUNTIME DESTINATION bin)

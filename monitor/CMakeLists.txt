@@ -10,3 +10,7 @@ target_link_libraries(flockmap_monitor_node
   PUBLIC flockmap::core flockmap::protocol flockmap::scenario nlohmann_json::nlohmann_json
   PRIVATE fmt::fmt flockmap::warnings)
 add_library(flockmap::monitor_node ALIAS flockmap_monitor_node)
+
+add_executable(flockmap-monitor src/main.cpp)
+target_link_libraries(flockmap-monitor PRIVATE flockmap::monitor_node flockmap::process flockmap::warnings)
+install(TARGETS flockmap-monitor RUNTIME DESTINATION bin)

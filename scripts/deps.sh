@@ -6,7 +6,8 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
-  catch2
+  catch2 libcairo2-dev
+  libfastrtps-dev fastddsgen fastdds-tools iproute2 util-linux
 )
 
 missing=()

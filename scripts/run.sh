@@ -7,4 +7,4 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${FLOCKMAP_BUILD_DIR:-$root/build}
 "$root/scripts/build.sh"
 cd "$root"
-exec "$build/app/flockmap" sim "$@"
+exec "$build/bin/flockmap" sim "$@"

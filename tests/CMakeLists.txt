@@ -18,3 +18,26 @@ flockmap_add_test(test_consensus core/test_consensus.cpp flockmap::core)
 flockmap_add_test(test_fusion core/test_fusion.cpp flockmap::core)
 flockmap_add_test(test_flocking core/test_flocking.cpp flockmap::core)
 flockmap_add_test(test_field_grid core/test_field_grid.cpp flockmap::core)
+flockmap_add_test(test_plot plot/test_plot.cpp flockmap::plot flockmap::sim)
+add_test(NAME cli_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:flockmap>)
+add_test(NAME cli_plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot.sh $<TARGET_FILE:flockmap>)
+
+# DDS system tests: real processes over Fast DDS, each inside a private network namespace with
+# only loopback (scripts/netns-run), on its own domain, one at a time (RESOURCE_LOCK).
+add_executable(map_subscriber dds/map_subscriber.cpp)
+target_link_libraries(map_subscriber PRIVATE flockmap::wire)
+add_executable(chaos_publisher dds/chaos_publisher.cpp)
+target_link_libraries(chaos_publisher PRIVATE flockmap::dds flockmap::wire)
+set(FLOCKMAP_NETNS ${PROJECT_SOURCE_DIR}/scripts/netns-run)
+set(FLOCKMAP_BIN $<TARGET_FILE_DIR:flockmap>)
+function(flockmap_add_dds_test name script)
+  add_test(NAME ${name}
+           COMMAND ${FLOCKMAP_NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/dds/${script} ${FLOCKMAP_BIN}
+                   ${PROJECT_SOURCE_DIR} ${ARGN})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300 RESOURCE_LOCK dds LABELS dds)
+endfunction()
+flockmap_add_dds_test(dds_run_vs_sim run_vs_sim.sh 11)
+flockmap_add_dds_test(dds_late_subscriber late_subscriber.sh 12 $<TARGET_FILE:map_subscriber>)
+flockmap_add_dds_test(dds_kill_agents kill_agents.sh 13)
+flockmap_add_dds_test(dds_chaos chaos.sh 14 $<TARGET_FILE:chaos_publisher>)
+flockmap_add_dds_test(dds_process_bad_input process_bad_input.sh)

@@ -29,9 +29,19 @@ AgentRunner::AgentRunner(AgentNode& node, protocol::Bus& bus, const protocol::Sc
 
 bool AgentRunner::poll() {
   bool progressed = false;
-  while (advance()) progressed = true;
+  waiting_for_.clear();
+  while (advance()) {
+    progressed = true;
+    waiting_for_.clear();
+  }
   return progressed;
 }
+
+namespace {
+bool contains(const std::vector<core::AgentId>& sorted, core::AgentId a) {
+  return std::binary_search(sorted.begin(), sorted.end(), a);
+}
+}  // namespace
 
 bool AgentRunner::advance() {
   const core::Step t = step_;
@@ -43,13 +53,18 @@ bool AgentRunner::advance() {
       return true;
 
     case Phase::poses: {
+      members_ = bus_.members(t);  // shrinks if a peer is lost while we wait
       std::vector<protocol::Pose> poses;
       poses.reserve(members_.size());
       for (core::AgentId m : members_) {
         const protocol::Pose* p = bus_.pose(m, t);
-        if (p == nullptr) return false;
+        if (p == nullptr) {
+          waiting_for_.push_back(m);
+          continue;
+        }
         poses.push_back(*p);
       }
+      if (!waiting_for_.empty()) return false;
       node_.observe_poses(poses);
       if (schedule_.selects(t)) {
         announced_ = false;
@@ -68,6 +83,7 @@ bool AgentRunner::advance() {
           announced_ = true;
         }
       }
+      members_ = bus_.members(t);
       const auto expected = std::min<std::size_t>(static_cast<std::size_t>(schedule_.informed),
                                                    members_.size());
       std::size_t count = 0;
@@ -78,13 +94,19 @@ bool AgentRunner::advance() {
     }
 
     case Phase::iterates: {
+      const std::vector<core::AgentId> live = bus_.members(t);
       std::vector<const protocol::Iterate*> received;
       received.reserve(node_.neighbours().size());
       for (core::AgentId n : node_.neighbours()) {
+        if (!contains(live, n)) continue;  // lost during this step: go on without it
         const protocol::Iterate* it = bus_.iterate(n, t, round_);
-        if (it == nullptr) return false;
+        if (it == nullptr) {
+          waiting_for_.push_back(n);
+          continue;
+        }
         received.push_back(it);
       }
+      if (!waiting_for_.empty()) return false;
       node_.consensus_round(received, round_);
       ++round_;
       if (round_ < schedule_.rounds) {
@@ -98,6 +120,10 @@ bool AgentRunner::advance() {
 
     case Phase::command: {
       const protocol::LeaderCommand* c = nullptr;
+      if (!node_.informed()) {
+        // Chosen after an informed agent was lost: the leader's first command has come.
+        if (const protocol::LeaderCommand* first = bus_.leader_command(t)) node_.become_informed(*first);
+      }
       if (node_.informed()) {
         c = bus_.leader_command(t);
         if (c == nullptr) return false;

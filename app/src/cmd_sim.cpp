@@ -1,4 +1,5 @@
 // `flockmap sim`: the whole swarm in one process over the in-memory bus (the reference).
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -11,13 +12,15 @@
 
 #include "flockmap/app/command.hpp"
 #include "flockmap/app/options.hpp"
+#include "flockmap/plot/plot_results.hpp"
 #include "flockmap/sim/swarm.hpp"
 
 namespace flockmap::app {
 
 namespace {
 
-void print_summary(const sim::SimOutcome& o, const scenario::Scenario& s) {
+/// `plot_seconds` < 0: no pictures were drawn (--no-plots).
+void print_summary(const sim::SimOutcome& o, const scenario::Scenario& s, double plot_seconds) {
   const auto& r = o.summary;
   std::cout << fmt::format(
       "flockmap sim: {} agents ({} informed), {} steps, weights {}, temporal {}\n"
@@ -28,12 +31,17 @@ void print_summary(const sim::SimOutcome& o, const scenario::Scenario& s) {
       core::to_string(s.temporal), r.rmse, r.centralized_rmse, r.max_abs_error, r.coverage,
       r.tracking_error_mean, r.tracking_error_max, 100.0 * r.connected_fraction, o.wall_seconds,
       o.dir.string());
+  if (plot_seconds >= 0.0) {
+    std::cout << fmt::format("  pictures {} (.png, .svg) drawn in {:.2f} s\n",
+                             fmt::join(plot::kResultsPictures, ", "), plot_seconds);
+  }
 }
 
 struct SimOptions {
   ScenarioOptions scenario;
   std::string out;
   bool quiet = false;
+  bool no_plots = false;
 };
 
 }  // namespace
@@ -44,6 +52,8 @@ Action add_sim_command(CLI::App& app) {
   add_scenario_options(*sim, opts->scenario);
   sim->add_option("--out", opts->out, "results folder (default: results/NAME-sim-TIMESTAMP)");
   sim->add_flag("--quiet", opts->quiet, "print nothing but errors");
+  sim->add_flag("--no-plots", opts->no_plots,
+                "do not draw the pictures (flockmap plot DIR draws them later)");
 
   return [sim, opts]() -> int {
     if (!sim->parsed()) return -1;
@@ -58,7 +68,21 @@ Action add_sim_command(CLI::App& app) {
         if (row.step + 1 == total) std::fprintf(stderr, "\n");
       }
     });
-    if (!opts->quiet) print_summary(outcome, s);
+    double plot_seconds = -1.0;
+    if (!opts->no_plots) {
+      const auto start = std::chrono::steady_clock::now();
+      try {
+        plot::plot_results(outcome.dir);
+      } catch (const std::exception& e) {
+        if (!opts->quiet) print_summary(outcome, s, plot_seconds);
+        std::cerr << "flockmap sim: the results are written, but the pictures are not: " << e.what()
+                  << "\n";
+        return kExitIncomplete;
+      }
+      plot_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    if (!opts->quiet) print_summary(outcome, s, plot_seconds);
     return kExitOk;
   };
 }

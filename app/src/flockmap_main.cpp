@@ -8,7 +8,8 @@ int main(int argc, char** argv) {
   using namespace flockmap::app;
   CLI::App app{"flockmap: map a scalar field with a swarm of mobile sensors", "flockmap"};
   app.require_subcommand(1);
-  const std::vector<Action> actions = {add_sim_command(app)};
+  const std::vector<Action> actions = {add_sim_command(app), add_run_command(app),
+                                       add_plot_command(app), add_compare_command(app)};
   return run_main(app, argc, argv, [&]() -> int {
     for (const auto& a : actions) {
       const int rc = a();

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <system_error>
 #include <exception>
+#include <algorithm>
 #include <iostream>
 
 namespace flockmap::app {
@@ -69,6 +70,62 @@ std::string prepare_out_dir(const std::string& out, const scenario::Scenario& s,
   std::filesystem::create_directories(dir, ec);
   if (ec) throw scenario::ScenarioError("command line", "--out", dir + ": " + ec.message());
   return dir;
+}
+
+void add_dds_options(CLI::App& app, DdsCliOptions& o) {
+  app.add_option("--profile", o.profile,
+                 "DDS profile: localhost (default), peers, server, or a Fast DDS XML file");
+  app.add_option("--peers", o.peers, "with --profile peers: HOST[,HOST...] (IPv4)");
+  app.add_option("--server", o.server, "with --profile server: discovery server HOST:PORT");
+  app.add_option("--domain", o.domain, "DDS domain id (0-232)")->check(CLI::Range(0, 232));
+  app.add_option("--timeout", o.peer_timeout,
+                 "seconds a peer we wait for may stay silent before it is dropped")
+      ->check(CLI::Range(0.1, 86400.0));
+  app.add_option("--startup-timeout", o.startup_timeout,
+                 "seconds to wait for the whole swarm to appear")
+      ->check(CLI::Range(0.1, 86400.0));
+  app.add_option("--lease", o.lease, "DDS participant lease in seconds (a dead peer is noticed after it)")
+      ->check(CLI::Range(0.5, 3600.0));
+}
+
+dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario& s) {
+  dds::DdsOptions d;
+  d.profile = o.profile;
+  d.server = o.server;
+  d.domain = o.domain;
+  d.lease_seconds = o.lease;
+  std::string rest = o.peers;
+  while (!rest.empty()) {
+    const auto comma = rest.find(',');
+    d.peers.push_back(rest.substr(0, comma));
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  }
+  d.participants = s.agents.count + 3;
+  // Room in each shared-memory segment for a round of every agent's iterates.
+  const double bytes = 2.0 * s.agents.count * s.make_grid().size() * 32.0;
+  d.shm_segment_size = static_cast<std::uint32_t>(std::min(64.0e6, std::max(2.0e6, bytes)));
+  const bool named = d.profile == "localhost" || d.profile == "peers" || d.profile == "server";
+  if (!named && !std::filesystem::is_regular_file(d.profile)) {
+    throw scenario::ScenarioError("command line", "--profile",
+                                  "'" + d.profile +
+                                      "' is neither localhost, peers, server nor a readable "
+                                      "Fast DDS XML file");
+  }
+  if (const std::string why = dds::validate(d); !why.empty()) {
+    const std::string key = why.rfind("--", 0) == 0 ? why.substr(0, why.find(' ')) : "--profile";
+    throw scenario::ScenarioError("command line", key, why);
+  }
+  return d;
+}
+
+std::vector<std::string> dds_arguments(const DdsCliOptions& o) {
+  std::vector<std::string> a = {"--profile", o.profile, "--domain", std::to_string(o.domain),
+                                "--timeout", std::to_string(o.peer_timeout),
+                                "--startup-timeout", std::to_string(o.startup_timeout),
+                                "--lease", std::to_string(o.lease)};
+  if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
+  if (!o.server.empty()) a.insert(a.end(), {"--server", o.server});
+  return a;
 }
 
 int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& body) {

@@ -13,7 +13,11 @@ LeaderRunner::LeaderRunner(protocol::Bus& bus, core::SweepPath path,
 
 bool LeaderRunner::poll() {
   bool progressed = false;
-  while (advance()) progressed = true;
+  waiting_for_.clear();
+  while (advance()) {
+    progressed = true;
+    waiting_for_.clear();
+  }
   return progressed;
 }
 
@@ -25,14 +29,19 @@ bool LeaderRunner::advance() {
   positions.reserve(members.size());
   for (core::AgentId m : members) {
     const protocol::Pose* p = bus_.pose(m, t);
-    if (p == nullptr) return false;
+    if (p == nullptr) {
+      waiting_for_.push_back(m);
+      continue;
+    }
     positions.push_back(p->q);
   }
+  if (!waiting_for_.empty()) return false;
   const core::Target target = path_.target_at(t, dt_);
 
   if (schedule_.selects(t)) {
     informed_ = core::select_informed(members, positions, target.q, schedule_.informed);
   }
+
   // An informed agent that is no longer a member is replaced by the closest uninformed ones.
   std::vector<core::AgentId> kept;
   for (core::AgentId a : informed_) {

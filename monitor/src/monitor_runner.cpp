@@ -10,7 +10,11 @@ MonitorRunner::MonitorRunner(MonitorNode& node, protocol::Bus& bus,
 
 bool MonitorRunner::poll() {
   bool progressed = false;
-  while (advance()) progressed = true;
+  waiting_for_.clear();
+  while (advance()) {
+    progressed = true;
+    waiting_for_.clear();
+  }
   return progressed;
 }
 
@@ -27,22 +31,34 @@ bool MonitorRunner::advance() {
   poses.reserve(members.size());
   for (core::AgentId m : members) {
     const protocol::Pose* p = bus_.pose(m, t);
-    if (p == nullptr) return false;
+    if (p == nullptr) {
+      waiting_for_.push_back(m);
+      continue;
+    }
     poses.push_back(*p);
   }
+  if (!waiting_for_.empty()) return false;
   if (schedule_.senses(t)) {
     for (core::AgentId m : members) {
       const protocol::MeasurementReport* r = bus_.measurement(m, t);
-      if (r == nullptr) return false;
+      if (r == nullptr) {
+        waiting_for_.push_back(m);
+        continue;
+      }
       in.measurements.push_back(r);
     }
+    if (!waiting_for_.empty()) return false;
   }
   if (schedule_.publishes_estimate(t)) {
     for (core::AgentId m : members) {
       const protocol::EstimateReport* e = bus_.estimate(m, t);
-      if (e == nullptr) return false;
+      if (e == nullptr) {
+        waiting_for_.push_back(m);
+        continue;
+      }
       in.estimates.push_back(e);
     }
+    if (!waiting_for_.empty()) return false;
   }
   in.poses = &poses;
   last_row_ = node_.on_step(in);

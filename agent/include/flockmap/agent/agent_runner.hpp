@@ -15,6 +15,10 @@ namespace flockmap::agent {
 /// announcements are in; at a sensing step, measure and run `rounds` consensus rounds,
 /// waiting each round for the neighbours' iterates only; publish the fused map when due;
 /// if informed, wait for the leader's command of step t; control and integrate.
+///
+/// A member the bus reports lost while we wait is no longer waited for (the transport
+/// decides; the in-memory bus never loses anyone). An agent the leader chooses after a loss
+/// takes its first command when it arrives.
 class AgentRunner {
  public:
   enum class Phase { pose, poses, roles, iterates, command, finished };
@@ -31,6 +35,9 @@ class AgentRunner {
   int round() const { return round_; }
   /// The members of the current step.
   const std::vector<core::AgentId>& members() const { return members_; }
+  /// The agents whose samples the last poll() was waiting for (empty: waiting for the leader,
+  /// or not waiting).
+  const std::vector<core::AgentId>& waiting_for() const { return waiting_for_; }
 
  private:
   bool advance();
@@ -45,6 +52,7 @@ class AgentRunner {
   int round_ = 0;
   bool announced_ = false;
   std::vector<core::AgentId> members_;
+  std::vector<core::AgentId> waiting_for_;
 };
 
 const char* to_string(AgentRunner::Phase p);

@@ -11,5 +11,8 @@ namespace flockmap::app {
 using Action = std::function<int()>;
 
 Action add_sim_command(CLI::App& app);
+Action add_run_command(CLI::App& app);
+Action add_plot_command(CLI::App& app);
+Action add_compare_command(CLI::App& app);
 
 }  // namespace flockmap::app

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "flockmap/dds/participant.hpp"
 #include "flockmap/scenario/scenario.hpp"
 
 namespace flockmap::app {
@@ -29,6 +30,27 @@ void add_scenario_options(CLI::App& app, ScenarioOptions& o, bool with_overrides
 
 /// Loads the scenario and applies the overrides. Throws scenario::ScenarioError.
 scenario::Scenario resolve_scenario(const ScenarioOptions& o);
+
+/// The DDS options shared by every process: --profile, --peers, --server, --domain, and the
+/// waits: --timeout (peer), --startup-timeout, --lease.
+struct DdsCliOptions {
+  std::string profile = "localhost";
+  std::string peers;  ///< comma-separated
+  std::string server;
+  int domain = 0;
+  double peer_timeout = 30.0;
+  double startup_timeout = 60.0;
+  double lease = 4.0;
+};
+
+void add_dds_options(CLI::App& app, DdsCliOptions& o);
+
+/// The participant options for a swarm of `agents` agents (sizes ports and shared memory).
+/// Throws scenario::ScenarioError naming the option if something is wrong.
+dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario& s);
+
+/// The same options as command-line arguments, to pass on to a child process.
+std::vector<std::string> dds_arguments(const DdsCliOptions& o);
 
 /// The results folder to write: `out`, or results/NAME-MODE-TIMESTAMP when empty; created
 /// here (with its parents). Throws scenario::ScenarioError on key --out if it cannot be.

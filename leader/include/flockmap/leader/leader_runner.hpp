@@ -22,6 +22,8 @@ class LeaderRunner {
   core::Step step() const { return step_; }
   const std::vector<core::AgentId>& informed() const { return informed_; }
   const core::SweepPath& path() const { return path_; }
+  /// Agents whose pose the last poll() was waiting for.
+  const std::vector<core::AgentId>& waiting_for() const { return waiting_for_; }
   /// Informed agents chosen after a loss, over the whole run.
   int replacements() const { return replacements_; }
 
@@ -35,6 +37,7 @@ class LeaderRunner {
   core::Step step_ = 0;
   std::vector<core::AgentId> informed_;
   int replacements_ = 0;
+  std::vector<core::AgentId> waiting_for_;
 };
 
 }  // namespace flockmap::leader

@@ -29,6 +29,8 @@ class MonitorRunner {
   bool finished() const { return step_ >= schedule_.steps; }
   core::Step step() const { return step_; }
   const SeriesRow& last_row() const { return last_row_; }
+  /// Agents whose samples the last poll() was waiting for (empty: the leader's state).
+  const std::vector<core::AgentId>& waiting_for() const { return waiting_for_; }
 
  private:
   bool advance();
@@ -39,6 +41,7 @@ class MonitorRunner {
   std::vector<StepSink*> sinks_;
   core::Step step_ = 0;
   SeriesRow last_row_;
+  std::vector<core::AgentId> waiting_for_;
 };
 
 }  // namespace flockmap::monitor

@@ -1,0 +1,42 @@
+// flockmap-agent: one sensor of a swarm, as its own process over DDS.
+#include <cstdio>
+#include <memory>
+
+#include "flockmap/agent/agent_runner.hpp"
+#include "flockmap/agent/factory.hpp"
+#include "flockmap/app/process.hpp"
+#include "flockmap/scenario/schedule.hpp"
+
+int main(int argc, char** argv) {
+  using namespace flockmap;
+  CLI::App app{"flockmap-agent: one sensor of a flockmap swarm", "flockmap-agent"};
+  int id = -1;
+  app.add_option("--id", id, "this agent's id, 0 .. agents-1")->required();
+  app::ScenarioOptions so;
+  app::add_scenario_options(app, so);
+  app::DdsCliOptions dso;
+  app::add_dds_options(app, dso);
+  std::string stats_file;
+  app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
+
+  return app::run_main(app, argc, argv, [&]() -> int {
+    const app::ProcessContext c = app::make_context(so, dso);
+    const auto& s = c.scenario;
+    if (id < 0 || id >= s.agents.count) {
+      throw scenario::ScenarioError("command line", "--id",
+                                    std::to_string(id) + " is not an agent of this " +
+                                        std::to_string(s.agents.count) + "-agent scenario");
+    }
+    const auto& stop = app::stop_requested();
+    const core::Grid grid = s.make_grid();
+    auto truth = std::make_shared<const std::vector<double>>(grid.sample(*s.make_field()));
+    const auto starts = s.start_positions();
+    auto node = agent::make_simulated_agent(s, id, starts[static_cast<std::size_t>(id)], grid, truth);
+    flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::agent, id, c.limits);
+    agent::AgentRunner runner(*node, bus, scenario::make_schedule(s));
+    flockmap::dds::LoopStats stats;
+    const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats);
+    app::write_stats(stats_file, bus, stats, result);
+    return app::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
+  });
+}

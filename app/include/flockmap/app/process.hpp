@@ -1,0 +1,33 @@
+#pragma once
+
+#include <atomic>
+#include <string>
+
+#include "flockmap/app/options.hpp"
+#include "flockmap/dds/endpoint_loop.hpp"
+#include "flockmap/scenario/scenario.hpp"
+
+namespace flockmap::app {
+
+/// What every swarm process (agent, leader, monitor) derives from its command line.
+struct ProcessContext {
+  scenario::Scenario scenario;
+  dds::DdsOptions dds;
+  dds::LoopOptions loop;
+  dds::Limits limits;
+};
+
+/// Resolves the scenario and the DDS options. Throws scenario::ScenarioError.
+ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso);
+
+/// Set by SIGINT or SIGTERM (handlers installed on first call).
+const std::atomic<bool>& stop_requested();
+
+/// Writes this process's DDS counters and losses as JSON to `path` (nothing if empty).
+void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats& stats,
+                 dds::LoopResult result);
+
+/// Prints why a loop ended (if it did not finish) and returns the exit status.
+int exit_status(dds::LoopResult r, const std::string& who);
+
+}  // namespace flockmap::app

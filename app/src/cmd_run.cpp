@@ -1,0 +1,350 @@
+// `flockmap run`: the local multi-process swarm. Spawns the monitor, the leader and N agent
+// processes on this computer, shows progress, waits, and summarises.
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "flockmap/app/command.hpp"
+#include "flockmap/app/options.hpp"
+#include "flockmap/app/process.hpp"
+
+namespace fs = std::filesystem;
+
+namespace flockmap::app {
+
+namespace {
+
+struct RunOptions {
+  ScenarioOptions scenario;
+  DdsCliOptions dds;
+  std::string out;
+  std::string http;
+  bool quiet = false;
+};
+
+struct Child {
+  std::string name;  // "monitor", "leader", "agent 3"
+  pid_t pid = -1;
+  bool essential = false;  // the run cannot complete without it
+  std::optional<int> status;  // wait status once it has exited
+};
+
+std::string describe_status(int status) {
+  if (WIFEXITED(status)) return fmt::format("exit status {}", WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
+  return "ended";
+}
+
+// Starts `argv` with stdout to `out_fd` (or a log) and stderr to `log`, in its own process
+// group (a Ctrl-C reaches the launcher, which stops everyone in order) and asked to die with
+// the launcher (no orphans if the launcher is killed).
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int stdout_fd) {
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  if (pid == 0) {
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (err >= 0) dup2(err, STDERR_FILENO);
+    dup2(stdout_fd >= 0 ? stdout_fd : (err >= 0 ? err : STDERR_FILENO), STDOUT_FILENO);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "flockmap run: cannot start %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+std::atomic<bool>* g_interrupted = nullptr;
+extern "C" void on_interrupt(int /*sig*/) {
+  if (g_interrupted != nullptr) g_interrupted->store(true);
+}
+
+void reap(std::vector<Child>& children) {
+  for (auto& c : children) {
+    if (c.status) continue;
+    int status = 0;
+    if (waitpid(c.pid, &status, WNOHANG) == c.pid) c.status = status;
+  }
+}
+
+// SIGTERM, up to `grace` for them to leave cleanly, then SIGKILL.
+void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
+  for (auto& c : children) {
+    if (!c.status) kill(c.pid, SIGTERM);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + grace;
+  while (std::chrono::steady_clock::now() < deadline) {
+    reap(children);
+    bool all = true;
+    for (const auto& c : children) all = all && c.status.has_value();
+    if (all) return;
+    usleep(20'000);
+  }
+  for (auto& c : children) {
+    if (!c.status) {
+      kill(c.pid, SIGKILL);
+      int status = 0;
+      waitpid(c.pid, &status, 0);
+      c.status = status;
+    }
+  }
+}
+
+// Shared-memory segments of processes that died (kill -9) stay in /dev/shm; Fast DDS's tool
+// removes those whose owner is gone (it leaves live ones alone).
+void clean_shared_memory() {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      dup2(null, STDOUT_FILENO);
+      dup2(null, STDERR_FILENO);
+    }
+    execlp("fastdds", "fastdds", "shm", "clean", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (pid > 0) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+  }
+}
+
+fs::path self_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : exe.parent_path();
+}
+
+struct Progress {
+  long long step = 0, total = 0;
+  double coverage = 0.0, rmse = -1.0;
+  int members = 0;
+};
+
+bool parse_progress(const std::string& line, Progress& p) {
+  return std::sscanf(line.c_str(), "progress step=%lld total=%lld coverage=%lf rmse=%lf members=%d",
+                     &p.step, &p.total, &p.coverage, &p.rmse, &p.members) == 5;
+}
+
+int run_swarm(const RunOptions& o) {
+  const scenario::Scenario s = resolve_scenario(o.scenario);
+  const dds::DdsOptions dds_options = to_dds_options(o.dds, s);  // validates the DDS options
+  (void)dds_options;
+  const fs::path out = prepare_out_dir(o.out, s, "run");
+  const fs::path logs = out / "logs";
+  fs::create_directories(logs);
+  // The children read the resolved scenario from a file of their own (the monitor rewrites
+  // OUT/scenario.yaml while they start).
+  const fs::path scenario_file = logs / "run-scenario.yaml";
+  {
+    std::ofstream f(scenario_file);
+    f << scenario::to_yaml(s);
+    if (!f) throw std::runtime_error(scenario_file.string() + ": cannot write");
+  }
+  const fs::path bin = self_dir();
+  for (const char* b : {"flockmap-agent", "flockmap-leader", "flockmap-monitor"}) {
+    if (!fs::exists(bin / b)) {
+      throw std::runtime_error((bin / b).string() + " is missing: build or install every flockmap binary");
+    }
+  }
+  std::vector<std::string> common = {"--scenario", scenario_file.string()};
+  for (const auto& a : dds_arguments(o.dds)) common.push_back(a);
+
+  std::atomic<bool> interrupted{false};
+  g_interrupted = &interrupted;
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  int pipe_fds[2];
+  if (pipe2(pipe_fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+  std::vector<Child> children;
+  auto args = [&](std::initializer_list<std::string> head, std::vector<std::string> tail = {}) {
+    std::vector<std::string> v(head);
+    v.insert(v.end(), common.begin(), common.end());
+    v.insert(v.end(), tail.begin(), tail.end());
+    return v;
+  };
+  std::vector<std::string> monitor_extra = {"--out", out.string()};
+  if (!o.http.empty()) monitor_extra.insert(monitor_extra.end(), {"--http", o.http});
+  children.push_back({"monitor", spawn(args({(bin / "flockmap-monitor").string()}, monitor_extra),
+                                       logs / "monitor.log", pipe_fds[1]), true, {}});
+  close(pipe_fds[1]);
+  children.push_back({"leader",
+                      spawn(args({(bin / "flockmap-leader").string()},
+                                 {"--stats", (logs / "leader.stats.json").string()}),
+                            logs / "leader.log", -1),
+                      true, {}});
+  for (int i = 0; i < s.agents.count; ++i) {
+    children.push_back({fmt::format("agent {}", i),
+                        spawn(args({(bin / "flockmap-agent").string(), "--id", std::to_string(i)},
+                                   {"--stats", (logs / fmt::format("agent-{}.stats.json", i)).string()}),
+                              logs / fmt::format("agent-{}.log", i), -1),
+                        false, {}});
+  }
+  if (!o.quiet) {
+    std::cerr << fmt::format("flockmap run: {} agent processes, leader and monitor (profile {}, domain {}); logs in {}\n",
+                             s.agents.count, o.dds.profile, o.dds.domain, logs.string());
+    if (!o.http.empty()) std::cerr << "flockmap run: live view at http://" << o.http << "/\n";
+  }
+
+  const bool tty = !o.quiet && isatty(STDERR_FILENO);
+  Progress progress;
+  std::string pending;
+  std::string failure;
+  std::map<std::string, std::string> agent_exits;
+  auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  bool monitor_open = true;
+  while (true) {
+    if (interrupted) {
+      failure = "interrupted";
+      break;
+    }
+    pollfd pfd{pipe_fds[0], POLLIN, 0};
+    if (monitor_open && poll(&pfd, 1, 100) > 0) {
+      char buf[4096];
+      const ssize_t n = read(pipe_fds[0], buf, sizeof buf);
+      if (n <= 0) {
+        monitor_open = false;
+      } else {
+        pending.append(buf, static_cast<std::size_t>(n));
+        std::size_t nl;
+        while ((nl = pending.find('\n')) != std::string::npos) {
+          const std::string line = pending.substr(0, nl);
+          pending.erase(0, nl + 1);
+          Progress p;
+          if (parse_progress(line, p)) progress = p;
+        }
+      }
+    } else if (!monitor_open) {
+      usleep(50'000);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (!o.quiet && progress.total > 0 && now - last_print > std::chrono::milliseconds(tty ? 200 : 5000)) {
+      const std::string text = fmt::format("step {}/{}  coverage {:.3f}  rmse {}  agents {}", progress.step,
+                                           progress.total, progress.coverage,
+                                           progress.rmse < 0 ? std::string("-") : fmt::format("{:.4f}", progress.rmse),
+                                           progress.members);
+      if (tty) {
+        std::cerr << "\r" << text << "   " << std::flush;
+      } else {
+        std::cerr << text << "\n";
+      }
+      last_print = now;
+    }
+    reap(children);
+    bool monitor_done = false;
+    for (auto& c : children) {
+      if (!c.status) continue;
+      const bool ok = WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == 0;
+      if (c.name == "monitor") {
+        monitor_done = true;
+        if (!ok) failure = "the monitor was lost (" + describe_status(*c.status) + ")";
+      } else if (c.essential && !ok) {
+        failure = "the leader was lost (" + describe_status(*c.status) + ")";
+      } else if (!c.essential && !ok && agent_exits.count(c.name) == 0) {
+        agent_exits[c.name] = describe_status(*c.status);
+        if (!o.quiet) {
+          std::cerr << (tty ? "\n" : "") << "flockmap run: " << c.name << " was lost ("
+                    << describe_status(*c.status) << "); the swarm goes on without it\n";
+        }
+      }
+    }
+    if (!failure.empty() || monitor_done) break;
+  }
+  if (tty && progress.total > 0) std::cerr << "\n";
+  // The monitor has written everything; the others are done or nearly so.
+  stop_all(children, std::chrono::milliseconds(failure.empty() ? 5000 : 3000));
+  close(pipe_fds[0]);
+  clean_shared_memory();
+  g_interrupted = nullptr;
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
+
+  if (!failure.empty()) {
+    std::cerr << "flockmap run: stopped: " << failure << "; every process was stopped. Logs in "
+              << logs.string() << "\n";
+    return kExitIncomplete;
+  }
+  std::ifstream mf(out / "metrics.json");
+  nlohmann::json m;
+  try {
+    mf >> m;
+  } catch (const std::exception& e) {
+    std::cerr << "flockmap run: the monitor left no readable metrics.json: " << e.what() << "\n";
+    return kExitIncomplete;
+  }
+  if (!o.quiet) {
+    auto num = [&](const char* k) { return m[k].is_number() ? m[k].get<double>() : std::nan(""); };
+    std::cout << fmt::format(
+        "flockmap run: {} agent processes ({} informed), {} steps, weights {}\n"
+        "  rmse {:.4f} (centralised {:.4f}), max error {:.4f}, coverage {:.3f}\n"
+        "  tracking error {:.3f} mean; flock connected {:.1f}% of steps\n",
+        s.agents.count, s.agents.informed, m["steps"].get<long long>(), m["weights"].get<std::string>(),
+        num("rmse"), num("centralized_rmse"), num("max_abs_error"), num("coverage"),
+        num("tracking_error_mean"), 100.0 * num("connected_fraction"));
+    const auto& lost = m["lost_agents"];
+    if (lost.empty()) {
+      std::cout << "  no agent was lost\n";
+    } else {
+      for (const auto& l : lost) {
+        std::cout << fmt::format("  lost agent {} at step {}: {}\n", l["agent"].get<int>(),
+                                 l["step"].is_null() ? std::string("?") : std::to_string(l["step"].get<long long>()),
+                                 l["reason"].get<std::string>());
+      }
+      const auto& changes = m["informed_changes"];
+      for (std::size_t i = 1; i < changes.size(); ++i) {
+        std::cout << fmt::format("  informed agents from step {}: {}\n", changes[i]["step"].get<long long>(),
+                                 changes[i]["informed"].dump());
+      }
+    }
+    std::cout << fmt::format("  {:.2f} s; results in {}\n", m["wall_seconds"].get<double>(), out.string());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Action add_run_command(CLI::App& app) {
+  auto opts = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand("run", "run the swarm as separate processes over DDS on this computer");
+  add_scenario_options(*run, opts->scenario);
+  add_dds_options(*run, opts->dds);
+  run->add_option("--out", opts->out, "results folder (default: results/NAME-run-TIMESTAMP)");
+  run->add_option("--http", opts->http, "serve the monitor's live view at ADDR:PORT");
+  run->add_flag("--quiet", opts->quiet, "print nothing but errors");
+  return [run, opts]() -> int {
+    if (!run->parsed()) return -1;
+    return run_swarm(*opts);
+  };
+}
+
+}  // namespace flockmap::app

@@ -1,0 +1,71 @@
+#include "flockmap/app/process.hpp"
+
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "flockmap/scenario/schedule.hpp"
+
+namespace flockmap::app {
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int /*sig*/) { g_stop.store(true); }
+}  // namespace
+
+ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso) {
+  ProcessContext c{resolve_scenario(so), {}, {}, {}};
+  c.dds = to_dds_options(dso, c.scenario);
+  c.loop.peer_timeout_seconds = dso.peer_timeout;
+  c.loop.startup_seconds = dso.startup_timeout;
+  const protocol::Schedule schedule = scenario::make_schedule(c.scenario);
+  c.limits.agents = c.scenario.agents.count;
+  c.limits.cells = c.scenario.make_grid().size();
+  c.limits.rounds = schedule.rounds;
+  c.limits.steps = schedule.steps;
+  return c;
+}
+
+const std::atomic<bool>& stop_requested() {
+  static const bool installed = [] {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    return true;
+  }();
+  (void)installed;
+  return g_stop;
+}
+
+void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats& stats,
+                 dds::LoopResult result) {
+  if (path.empty()) return;
+  auto held = bus.lock();
+  nlohmann::json j;
+  j["participant"] = dds::participant_name(bus.role(), bus.id());
+  j["result"] = dds::describe(result);
+  for (const auto& [topic, k] : bus.counters()) {
+    j["topics"][topic] = {{"sent", k.sent}, {"received", k.received}, {"rejected", k.rejected}};
+  }
+  j["duplicates"] = bus.duplicates();
+  j["timeouts"] = stats.timeouts;
+  nlohmann::json lost = nlohmann::json::array();
+  for (const auto& [agent, reason] : bus.losses()) lost.push_back({{"agent", agent}, {"reason", reason}});
+  j["lost_agents"] = lost;
+  std::ofstream f(path);
+  f << j.dump(2) << '\n';
+  if (!f) std::fprintf(stderr, "%s: cannot write %s\n", j["participant"].get<std::string>().c_str(), path.c_str());
+}
+
+int exit_status(dds::LoopResult r, const std::string& who) {
+  if (r == dds::LoopResult::finished) return kExitOk;
+  std::fprintf(stderr, "%s: stopped: %s\n", who.c_str(), dds::describe(r));
+  return kExitIncomplete;
+}
+
+}  // namespace flockmap::app

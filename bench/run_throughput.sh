@@ -1,0 +1,240 @@
+#!/usr/bin/env bash
+# Throughput of the real multi-process swarm (`flockmap run`: monitor, leader and N agent
+# processes over Fast DDS) against the DDS floor (bench/floor: a bare lock-step all-to-all
+# exchange with the same transport and QoS, no algorithm, none of flockmap's code), for
+# N = 7, 20 and 50 agents, and the wall time of the full paper scenario at 7 agents.
+# Measures and prints; asserts nothing.
+#
+# Every process here creates DDS participants, so run the whole script inside one private
+# network namespace with only loopback (it refuses to run anywhere else):
+#   scripts/netns-run bench/run_throughput.sh [-n "7 20 50"] [-s STEPS] [-k REPEATS] [-P] [-F]
+# -n: agent counts (default "7 20 50")
+# -s: steps of the shortened scenario (default 300; scenarios/paper.yaml with this instead of
+#     `steps: until_path_end`)
+# -k: runs of each system case (default 1); the table shows the median wall time
+# -P: skip the full paper scenario; -F: skip the floor
+# Environment: FLOCKMAP_BIN_DIR (default build-bench/bin; build it first with
+#   cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLOCKMAP_BUILD_TESTS=OFF
+#   && cmake --build build-bench), BENCH_KEEP=1 keeps the temporary folder and says where.
+#
+# Lock-step rounds of a run = steps + (sensing steps) x consensus.iterations, sensing steps
+# being those divisible by agents.sense_every. The monitor's wall_seconds includes start-up
+# (discovery) and the first step; so each case is also run with STEPS/10 steps and the
+# marginal cost (difference of the two runs over the difference of their rounds) is printed
+# beside it: that is what compares with the floor, which times only its rounds.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bin=${FLOCKMAP_BIN_DIR:-$root/build-bench/bin}
+
+if ! command -v ip >/dev/null || [ "$(ip -o link | awk -F': ' '{print $2}' | grep -cvx lo)" -ne 0 ]; then
+  echo "run_throughput.sh: refusing to run: this network namespace has interfaces other than lo," >&2
+  echo "  and this script starts DDS participants. Run it as:" >&2
+  echo "  scripts/netns-run bench/run_throughput.sh" >&2
+  exit 2
+fi
+
+counts="7 20 50"
+steps=300
+repeats=1
+paper=1
+with_floor=1
+while getopts "n:s:k:PF" opt; do
+  case $opt in
+    n) counts=$OPTARG ;;
+    s) steps=$OPTARG ;;
+    k) repeats=$OPTARG ;;
+    P) paper=0 ;;
+    F) with_floor=0 ;;
+    *) echo "usage: run_throughput.sh [-n COUNTS] [-s STEPS] [-k REPEATS] [-P] [-F]" >&2; exit 2 ;;
+  esac
+done
+short_steps=$((steps / 10))
+for b in flockmap flockmap-agent flockmap-leader flockmap-monitor; do
+  if [ ! -x "$bin/$b" ]; then
+    echo "run_throughput.sh: $bin/$b is missing: build build-bench first (see the header)" >&2
+    exit 2
+  fi
+done
+
+work=$(mktemp -d)
+cleanup() {
+  fastdds shm clean >/dev/null 2>&1 || true
+  if [ "${BENCH_KEEP:-0}" = 1 ]; then echo "kept $work" >&2; else rm -rf "$work"; fi
+}
+trap cleanup EXIT
+fastdds shm clean >/dev/null 2>&1 || true
+
+echo "# $(date -u +%FT%TZ), $(nproc) cores, load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+
+# The shortened scenarios: the paper's, with a fixed number of steps.
+for s in "$steps" "$short_steps"; do
+  sed "s/^\(  steps:\) *until_path_end.*/\1 $s/" "$root/scenarios/paper.yaml" >"$work/steps-$s.yaml"
+  grep -q "^  steps: $s\$" "$work/steps-$s.yaml" || { echo "could not set steps in paper.yaml" >&2; exit 1; }
+done
+
+results=$work/results.jsonl
+domain=10        # each `flockmap run` its own domain: 10, 11, ...
+floor_domain=100 # the floor's runs: 100, 101, ... (three per agent count)
+
+# run_system LABEL AGENTS OUT [flockmap run options...]: one `flockmap run`, its wall time and
+# the CPU time of the whole process tree (the launcher reaps every child), as a JSON line.
+run_system() {
+  local label=$1 n=$2 out=$3
+  shift 3
+  local limit=$((600 + 60 * n))  # a hang ends here; a healthy 50-agent run takes minutes
+  python3 - "$label" "$n" "$out" "$results" timeout --signal=TERM --kill-after=30 "$limit" \
+    "$bin/flockmap" run --agents "$n" --domain "$domain" --out "$out" --timeout 120 \
+    --startup-timeout 120 --quiet "$@" <<'PY'
+import json, resource, subprocess, sys, time
+label, n, out, results, cmd = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5:]
+t = time.monotonic()
+with open(out + ".log", "w") as log:
+    rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+wall = time.monotonic() - t
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+with open(results, "a") as f:
+    f.write(json.dumps({"kind": "system", "label": label, "agents": n, "out": out, "rc": rc,
+                        "outer_wall": wall, "cpu": r.ru_utime + r.ru_stime}) + "\n")
+PY
+  domain=$((domain + 1))
+  fastdds shm clean >/dev/null 2>&1 || true
+}
+
+if [ "$with_floor" = 1 ]; then
+  echo "# building the floor program (fastddsgen + g++) ..."
+  mkdir -p "$work/floor-gen"
+  fastddsgen -replace -d "$work/floor-gen" "$root/bench/floor/floor.idl" >/dev/null
+  g++ -O2 -std=c++17 -I"$work/floor-gen" "$root/bench/floor/floor.cpp" \
+    "$work/floor-gen/floor.cxx" "$work/floor-gen/floorPubSubTypes.cxx" -o "$work/floor" \
+    -lfastrtps -lfastcdr
+fi
+
+for n in $counts; do
+  for ((k = 0; k < repeats; k++)); do
+    echo "# flockmap run: $n agents, $steps steps (run $((k + 1))/$repeats) ..."
+    run_system long "$n" "$work/run-$n-$steps-$k" --scenario "$work/steps-$steps.yaml"
+    echo "# flockmap run: $n agents, $short_steps steps (start-up cost) ..."
+    run_system short "$n" "$work/run-$n-$short_steps-$k" --scenario "$work/steps-$short_steps.yaml"
+  done
+  if [ "$with_floor" = 1 ]; then
+    echo "# floor: $n processes, 68 B / 1.2 KB / 3 KB samples ..."
+    FLOOR_BIN=$work/floor FLOOR_CSV=$work/floor.csv \
+      "$root/bench/floor/run_floor.sh" -n "$n" -b "68 1200 3072" -d "$floor_domain" \
+      >"$work/floor-$n.txt" 2>&1 || cat "$work/floor-$n.txt" >&2
+    floor_domain=$((floor_domain + 3))
+  fi
+done
+
+if [ "$paper" = 1 ]; then
+  echo "# flockmap run: the full paper scenario (built-in, 7 agents) ..."
+  run_system paper 7 "$work/run-paper"
+fi
+
+echo "# load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
+python3 - "$results" "$work/floor.csv" <<'PY'
+import json, os, statistics, sys
+import yaml
+
+results = [json.loads(l) for l in open(sys.argv[1])]
+floor = {}
+if os.path.exists(sys.argv[2]):
+    for line in open(sys.argv[2]):
+        n, b, wire, r, med, mean, p90, per, stalls = line.strip().split(",")
+        floor[(int(n), int(b))] = {"median": float(med), "mean": float(mean), "cpu_per": float(per)}
+
+def load(r):
+    """Adds what the run left behind: metrics, rounds, deliveries."""
+    m_path = os.path.join(r["out"], "metrics.json")
+    r["ok"] = r["rc"] == 0 and os.path.exists(m_path)
+    if not os.path.exists(m_path):
+        return r
+    m = json.load(open(m_path))
+    sc = yaml.safe_load(open(os.path.join(r["out"], "scenario.yaml")))
+    every = int(sc["agents"]["sense_every"])
+    steps, iters = int(m["steps"]), int(m["consensus_iterations"])
+    sensing = sum(1 for t in range(steps) if t % every == 0)
+    r.update(steps=steps, iters=iters, sensing=sensing, rounds=steps + sensing * iters,
+             wall=float(m["wall_seconds"]), drops=int(m["drops"]), timeouts=int(m["dds_timeouts"]),
+             lost=m["lost_agents"])
+    # Samples delivered to every process (its own excluded), from the monitor's metrics and
+    # every other process's stats file.
+    delivered = sum(t["received"] for t in m["dds_topics"].values())
+    logs = os.path.join(r["out"], "logs")
+    for f in os.listdir(logs):
+        if f.endswith(".stats.json"):
+            delivered += sum(t["received"] for t in json.load(open(os.path.join(logs, f)))["topics"].values())
+    r["delivered"] = delivered
+    return r
+
+results = [load(r) for r in results]
+
+def median_run(rs):
+    rs = sorted([r for r in rs if "wall" in r], key=lambda r: r["wall"])
+    return rs[len(rs) // 2] if rs else None
+
+counts = sorted({r["agents"] for r in results if r["label"] == "long"})
+print("system: flockmap run, shortened paper scenario (median run of each case)")
+print(f"{'agents':>6} {'steps':>6} {'rounds':>7} {'wall_s':>8} {'steps/s':>8} {'ms/round':>9} "
+      f"{'marg_ms/rd':>10} {'drops':>5} {'timeouts':>8} {'exit':>4} {'cpu_s':>7} {'delivered':>10} "
+      f"{'cpu_us/dl':>9}")
+rows = {}
+for n in counts:
+    long_ = median_run([r for r in results if r["label"] == "long" and r["agents"] == n])
+    short = median_run([r for r in results if r["label"] == "short" and r["agents"] == n])
+    if long_ is None:
+        print(f"{n:>6} {'no metrics.json: the run did not complete':>40}")
+        continue
+    marg = float("nan")
+    marg_cpu = float("nan")
+    if short is not None and long_["rounds"] > short["rounds"]:
+        marg = 1e3 * (long_["wall"] - short["wall"]) / (long_["rounds"] - short["rounds"])
+        marg_cpu = 1e6 * (long_["cpu"] - short["cpu"]) / max(1, long_["delivered"] - short["delivered"])
+    rows[n] = (long_, marg)
+    ms = 1e3 * long_["wall"] / long_["rounds"]
+    print(f"{n:>6} {long_['steps']:>6} {long_['rounds']:>7} {long_['wall']:>8.2f} "
+          f"{long_['steps'] / long_['wall']:>8.1f} {ms:>9.3f} {marg:>10.3f} {long_['drops']:>5} "
+          f"{long_['timeouts']:>8} {long_['rc']:>4} {long_['cpu']:>7.1f} {long_['delivered']:>10} "
+          f"{marg_cpu:>9.1f}")
+    for r in [r for r in results if r["label"] in ("long", "short") and r["agents"] == n]:
+        if r.get("lost"):
+            print(f"       lost in a {r.get('steps', '?')}-step run: {r['lost']}")
+print("(ms/round: wall_seconds / rounds, start-up included; marg_ms/rd: the same from the "
+      "difference of the\n full and the 1/10-length run, start-up excluded; cpu_us/dl: CPU of "
+      "every process per delivered\n sample, from the same difference; exit: flockmap run's status)")
+
+if floor:
+    print()
+    print("floor: bare lock-step all-to-all, same transport and QoS (bench/floor), ms per round")
+    print(f"{'N':>4} {'68B med':>8} {'68B mean':>8} {'1.2K med':>8} {'1.2K mean':>9} {'3K med':>7} "
+          f"{'3K mean':>7} {'SYSTEM.md 1.2K':>14} {'cpu_us/dl 3K':>12}")
+    ref = {7: 1.5, 20: 10.0, 50: 85.0}
+    for n in sorted({k[0] for k in floor}):
+        f = lambda b, key: floor.get((n, b), {}).get(key, float("nan"))
+        print(f"{n:>4} {f(68, 'median'):>8.3f} {f(68, 'mean'):>8.3f} {f(1200, 'median'):>8.3f} "
+              f"{f(1200, 'mean'):>9.3f} {f(3072, 'median'):>7.3f} {f(3072, 'mean'):>7.3f} "
+              f"{ref.get(n, float('nan')):>14.1f} {f(3072, 'cpu_per'):>12.1f}")
+    print()
+    print("system against floor: the floor's cost of the same rounds = (steps x 68 B round + "
+          "consensus rounds x 3 KB round) / rounds, from floor means")
+    print(f"{'agents':>6} {'system ms/rd':>12} {'marginal':>9} {'floor ms/rd':>11} "
+          f"{'ratio (wall)':>12} {'ratio (marginal)':>16}")
+    for n, (r, marg) in rows.items():
+        if (n, 68) not in floor or (n, 3072) not in floor:
+            continue
+        fl = (r["steps"] * floor[(n, 68)]["mean"] + r["sensing"] * r["iters"] * floor[(n, 3072)]["mean"]) / r["rounds"]
+        ms = 1e3 * r["wall"] / r["rounds"]
+        print(f"{n:>6} {ms:>12.3f} {marg:>9.3f} {fl:>11.3f} {ms / fl:>12.2f} {marg / fl:>16.2f}")
+
+paper = [r for r in results if r["label"] == "paper"]
+if paper:
+    r = paper[0]
+    print()
+    if "wall" in r:
+        print(f"full paper scenario, 7 agents: {r['steps']} steps, {r['rounds']} rounds, "
+              f"{r['wall']:.1f} s wall ({r['outer_wall']:.1f} s for the whole `flockmap run`), "
+              f"{1e3 * r['wall'] / r['rounds']:.3f} ms/round, {r['steps'] / r['wall']:.0f} steps/s, "
+              f"drops {r['drops']}, exit {r['rc']}")
+    else:
+        print(f"full paper scenario, 7 agents: did not complete (exit {r['rc']}); see its log")
+PY

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <string>
+
+#include "flockmap.h"  // generated from idl/flockmap.idl
+#include "flockmap/protocol/messages.hpp"
+
+/// Conversion between the wire types (IDL) and the protocol structs, with the checks a
+/// receiver makes: a sample that breaks a rule of the IDL is rejected with the reason, never
+/// used. Doubles are copied as they are, so a DDS run reproduces the reference bit for bit.
+namespace flockmap::dds {
+
+/// What a receiver accepts.
+struct Limits {
+  int agents = 0;        ///< ids 0 .. agents-1
+  int cells = 0;         ///< cell ids 0 .. cells-1
+  int rounds = 0;        ///< consensus rounds 0 .. rounds-1
+  core::Step steps = 0;  ///< steps 0 .. steps-1
+};
+
+wire::Pose to_wire(const protocol::Pose& m);
+wire::Iterate to_wire(const protocol::Iterate& m);
+wire::LeaderCommand to_wire(const protocol::LeaderCommand& m);
+wire::RoleAnnouncement to_wire(const protocol::RoleAnnouncement& m);
+wire::LeaderState to_wire(const protocol::LeaderState& m);
+wire::MeasurementReport to_wire(const protocol::MeasurementReport& m);
+wire::EstimateReport to_wire(const protocol::EstimateReport& m);
+
+/// Each returns "" and fills `out`, or returns why the sample is malformed.
+std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out);
+std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate& out);
+std::string from_wire(const wire::LeaderCommand& w, const Limits& l, protocol::LeaderCommand& out);
+std::string from_wire(const wire::RoleAnnouncement& w, const Limits& l,
+                      protocol::RoleAnnouncement& out);
+std::string from_wire(const wire::LeaderState& w, const Limits& l, protocol::LeaderState& out);
+std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
+                      protocol::MeasurementReport& out);
+std::string from_wire(const wire::EstimateReport& w, const Limits& l,
+                      protocol::EstimateReport& out);
+
+}  // namespace flockmap::dds

@@ -1,0 +1,130 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "flockmap/dds/convert.hpp"
+#include "flockmap/dds/participant.hpp"
+#include "flockmap/protocol/bus.hpp"
+#include "flockmap/protocol/mailbox.hpp"
+
+namespace flockmap::dds {
+
+/// Which process this is. Participant names carry it ("flockmap-agent-3", "flockmap-leader",
+/// "flockmap-monitor"), and a sample is accepted only from the participant whose role and id
+/// it claims.
+enum class Role { agent, leader, monitor, tool };
+std::string participant_name(Role role, core::AgentId id = 0);
+
+/// Samples per topic as this process saw them.
+struct TopicCounters {
+  std::uint64_t sent = 0;
+  std::uint64_t received = 0;  ///< delivered by the DataReader, before any check of ours
+  std::uint64_t rejected = 0;  ///< malformed, from the wrong sender, or a duplicate
+};
+
+/// The lock-step protocol over Fast DDS: one participant per process, one topic per message
+/// type (README's topic table), everything received taken at once into a Mailbox keyed by
+/// (step, round, agent), so nothing depends on arrival order. Thread safety: DDS threads
+/// insert under the bus mutex; the owner holds lock() while it polls its runner and releases
+/// it in wait().
+class DdsBus final : public protocol::Bus {
+ public:
+  /// @pre limits.agents > 0. Creates the participant, topics, readers and writers this role
+  /// needs. Throws std::runtime_error if any of them cannot be created.
+  DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Limits& limits);
+  ~DdsBus() override;
+  DdsBus(const DdsBus&) = delete;
+  DdsBus& operator=(const DdsBus&) = delete;
+
+  void publish(const protocol::Pose& m) override;
+  void publish(const protocol::Iterate& m) override;
+  void publish(const protocol::LeaderCommand& m) override;
+  void publish(const protocol::RoleAnnouncement& m) override;
+  void publish(const protocol::LeaderState& m) override;
+  void publish(const protocol::MeasurementReport& m) override;
+  void publish(const protocol::EstimateReport& m) override;
+  void publish_map(const wire::GlobalMap& m);
+
+  const protocol::Pose* pose(core::AgentId a, core::Step s) override;
+  const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override;
+  const protocol::LeaderCommand* leader_command(core::Step s) override;
+  bool role(core::AgentId a, core::Step s) override;
+  const protocol::LeaderState* leader_state(core::Step s) override;
+  const protocol::MeasurementReport* measurement(core::AgentId a, core::Step s) override;
+  const protocol::EstimateReport* estimate(core::AgentId a, core::Step s) override;
+  /// Every agent not (yet) known to be lost.
+  std::vector<core::AgentId> members(core::Step step) override;
+  void release_before(core::Step step) override;
+
+  /// Writes what was published since the last flush. Call it without holding lock(), after
+  /// every poll of the runner.
+  void flush();
+
+  /// The bus mutex: hold it while polling a runner.
+  std::unique_lock<std::mutex> lock() { return std::unique_lock<std::mutex>(mutex_); }
+  /// Counts everything that can unblock a runner (samples accepted, peers seen or lost).
+  /// @pre lock() held.
+  std::uint64_t events() const { return events_; }
+  /// Releases `held` until events() differs from `seen` (something arrived or changed since
+  /// the caller looked), wake() is called, or `timeout` passes.
+  void wait(std::unique_lock<std::mutex>& held, std::chrono::milliseconds timeout,
+            std::uint64_t seen);
+  /// Wakes a wait() (for instance from a signal-watching thread).
+  void wake();
+
+  /// Drops agent `a` from the membership (a timeout decided it). @pre lock() held.
+  void declare_lost(core::AgentId a, const std::string& reason);
+  /// Agents lost so far with the reason, in the order they were lost. @pre lock() held.
+  const std::vector<std::pair<core::AgentId, std::string>>& losses() const { return losses_; }
+  /// Whether the participant of this role has been seen, and whether it has gone since.
+  bool seen(Role r, core::AgentId id = 0) const;
+  bool gone(Role r, core::AgentId id = 0) const;
+  /// Agents whose participants have been discovered. @pre lock() held.
+  int agents_seen() const;
+
+  const std::map<std::string, TopicCounters>& counters() const { return counters_; }
+  std::uint64_t duplicates() const { return mailbox_.duplicates(); }
+  Role role() const { return role_; }
+  core::AgentId id() const { return id_; }
+
+ private:
+  class Impl;
+  friend class Impl;
+
+  // Called by Impl's listeners with the mutex held.
+  void on_participant(const std::string& name, bool alive);
+  void on_participant_left(const std::string& name, bool dropped);
+  bool accept_sender(const std::string& topic, const std::string& sender, const std::string& expected);
+  void note_rejected(const std::string& topic, const std::string& why);
+  template <class Msg>
+  void post(const char* topic, const Msg& m, bool self_read);
+
+  Role role_;
+  core::AgentId id_;
+  Limits limits_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  bool woken_ = false;
+  std::uint64_t events_ = 0;
+  protocol::Mailbox mailbox_;
+  std::set<core::AgentId> lost_;
+  std::map<core::AgentId, core::Step> last_pose_step_;
+  std::vector<std::pair<core::AgentId, std::string>> losses_;
+  std::set<std::string> seen_names_;
+  std::set<std::string> gone_names_;
+  std::map<std::string, TopicCounters> counters_;
+  std::map<std::string, std::uint64_t> reject_reasons_logged_;
+  std::vector<std::function<void()>> outbox_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace flockmap::dds

@@ -1,0 +1,129 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <string>
+
+#include "flockmap/dds/dds_bus.hpp"
+
+namespace flockmap::dds {
+
+struct LoopOptions {
+  /// How long to wait for everyone to appear before step 0.
+  double startup_seconds = 60.0;
+  /// A peer we wait for that sends nothing for this long is dropped. Generous: on 2 cores
+  /// with 50 processes a round can take 100 ms, and a killed peer is noticed sooner, by its
+  /// participant lease (DdsOptions::lease_seconds).
+  double peer_timeout_seconds = 30.0;
+  /// Whether this endpoint cannot go on without the leader / the monitor.
+  bool needs_leader = true;
+  bool needs_monitor = true;
+};
+
+enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, nobody_came };
+
+const char* describe(LoopResult r);
+
+/// Counts of what went wrong, for metrics and summaries.
+struct LoopStats {
+  std::uint64_t timeouts = 0;  ///< peers dropped by peer_timeout_seconds
+};
+
+/// Runs `runner` (AgentRunner, LeaderRunner or MonitorRunner) to the end over `bus`: waits
+/// for the swarm to appear, then polls, flushes and waits in turn. Every wait is bounded.
+/// `stop` ends it early (interrupted). `after_poll` (may be empty) runs with the bus lock held
+/// after every poll that progressed.
+template <class Runner>
+LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptions& o,
+                        const std::atomic<bool>& stop, LoopStats& stats,
+                        const std::function<void()>& after_poll = {}) {
+  using clock = std::chrono::steady_clock;
+  const auto tick = std::chrono::milliseconds(20);
+  const std::string me = participant_name(bus.role());
+  {
+    // Start-up: everyone this endpoint needs is discovered (samples sent before a reader
+    // matched still arrive: every topic is transient-local).
+    auto held = bus.lock();
+    const auto deadline = clock::now() + std::chrono::duration<double>(o.startup_seconds);
+    while (!stop) {
+      const bool agents_in = bus.agents_seen() + (bus.role() == Role::agent ? 1 : 0) >= agents;
+      const bool leader_in = !o.needs_leader || bus.role() == Role::leader || bus.seen(Role::leader);
+      const bool monitor_in =
+          !o.needs_monitor || bus.role() == Role::monitor || bus.seen(Role::monitor);
+      if (agents_in && leader_in && monitor_in) break;
+      if (clock::now() > deadline) {
+        if (!leader_in) return LoopResult::leader_lost;
+        if (!monitor_in) return LoopResult::monitor_lost;
+        for (core::AgentId a = 0; a < agents; ++a) {
+          const bool self = bus.role() == Role::agent && a == bus.id();
+          if (!self && !bus.seen(Role::agent, a)) {
+            bus.declare_lost(a, "never joined the swarm");
+          }
+        }
+        break;
+      }
+      bus.wait(held, tick, bus.events());
+    }
+  }
+  auto last_progress = clock::now();
+  while (true) {
+    bool progressed = false;
+    bool done = false;
+    std::uint64_t seen_events = 0;
+    {
+      auto held = bus.lock();
+      seen_events = bus.events();
+      if (stop) return LoopResult::interrupted;
+      if (o.needs_monitor && bus.role() != Role::monitor && bus.gone(Role::monitor)) {
+        return LoopResult::monitor_lost;
+      }
+      progressed = runner.poll();
+      if (progressed && after_poll) after_poll();
+      done = runner.finished();
+      if (!progressed && !done) {
+        // The leader leaves when it has sent its last step; only if we still wait for it
+        // does its going matter.
+        if (o.needs_leader && bus.role() != Role::leader && bus.gone(Role::leader)) {
+          return LoopResult::leader_lost;
+        }
+        const auto now = clock::now();
+        if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
+          for (core::AgentId a : runner.waiting_for()) {
+            ++stats.timeouts;
+            bus.declare_lost(a, "sent nothing for " + std::to_string(o.peer_timeout_seconds) + " s");
+          }
+          if (runner.waiting_for().empty() && o.needs_leader) return LoopResult::leader_lost;
+          last_progress = now;
+        }
+      }
+    }
+    bus.flush();
+    if (done) return LoopResult::finished;
+    if (progressed) {
+      last_progress = clock::now();
+      continue;
+    }
+    auto held = bus.lock();
+    bus.wait(held, tick, seen_events);  // returns at once if something came since the poll
+  }
+}
+
+inline const char* describe(LoopResult r) {
+  switch (r) {
+    case LoopResult::finished:
+      return "finished";
+    case LoopResult::interrupted:
+      return "interrupted";
+    case LoopResult::leader_lost:
+      return "the leader was lost (or never came)";
+    case LoopResult::monitor_lost:
+      return "the monitor was lost (or never came)";
+    case LoopResult::nobody_came:
+      return "nobody came";
+  }
+  return "?";
+}
+
+}  // namespace flockmap::dds

@@ -1,0 +1,44 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+
+namespace flockmap::dds {
+
+/// How a process finds its peers (SYSTEM.md). Every profile but a user's own XML keeps
+/// multicast off.
+struct DdsOptions {
+  /// localhost (default): shared memory + UDPv4 on 127.0.0.1 only, unicast discovery on
+  ///   127.0.0.1; nothing leaves this computer.
+  /// peers: UDPv4 only, unicast discovery to the hosts in `peers` (and 127.0.0.1).
+  /// server: UDPv4 only, a Fast DDS discovery server (`fastdds discovery -i 0`) at `server`.
+  /// Anything else is the path of a Fast DDS XML profile file whose default participant
+  /// profile is used as it is.
+  std::string profile = "localhost";
+  std::vector<std::string> peers;  ///< IPv4 addresses for `peers`
+  std::string server;              ///< HOST:PORT for `server`
+  int domain = 0;
+  /// Processes expected on one host: sizes the unicast discovery port range.
+  int participants = 16;
+  /// Shared-memory segment size in bytes (0: Fast DDS's default).
+  std::uint32_t shm_segment_size = 0;
+  /// Participant lease: a peer silent this long is dropped (kill -9 is noticed this way).
+  double lease_seconds = 4.0;
+};
+
+/// Checks the options (profile name, addresses, domain range); returns "" or the reason.
+std::string validate(const DdsOptions& o);
+
+/// Creates a participant named `name` on o.domain with the chosen profile and `listener`
+/// (may be null; it must outlive the participant). Throws std::runtime_error with the reason.
+eprosima::fastdds::dds::DomainParticipant* create_participant(
+    const DdsOptions& o, const std::string& name,
+    eprosima::fastdds::dds::DomainParticipantListener* listener);
+
+/// Deletes the participant and everything it created.
+void destroy_participant(eprosima::fastdds::dds::DomainParticipant* p);
+
+}  // namespace flockmap::dds

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <string>
+
+#include "flockmap/dds/convert.hpp"
+
+/// Topic names and the QoS of each (the README's topic table is the public form of this).
+namespace flockmap::dds {
+
+inline constexpr const char* kPoseTopic = "flockmap/pose";
+inline constexpr const char* kConsensusTopic = "flockmap/consensus";
+inline constexpr const char* kLeaderTopic = "flockmap/leader";
+inline constexpr const char* kRoleTopic = "flockmap/role";
+inline constexpr const char* kLeaderStateTopic = "flockmap/leader_state";
+inline constexpr const char* kMeasurementTopic = "flockmap/measurement";
+inline constexpr const char* kEstimateTopic = "flockmap/estimate";
+inline constexpr const char* kMapTopic = "flockmap/map";
+
+/// Every topic is RELIABLE and KEEP_LAST; this is what differs.
+struct QosPlan {
+  int depth = 1;             ///< samples kept per instance (writer and reader)
+  int writer_instances = 1;  ///< instances one writer writes
+  int reader_instances = 1;  ///< instances one reader may hold
+  bool transient_local = true;
+};
+
+/// Sized from the swarm: keyed topics hold one instance per agent (the default limit of 10
+/// instances would silently drop agents beyond 10), deep enough for the lock-step lag (a
+/// peer is at most one step and all rounds of a step ahead), with room for hostile keys.
+inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
+  const int instances = 2 * l.agents + 32;
+  QosPlan p;
+  p.reader_instances = instances;
+  if (topic == kPoseTopic || topic == kRoleTopic) {
+    p.depth = 8;
+  } else if (topic == kConsensusTopic) {
+    p.depth = 2 * l.rounds + 8;
+  } else if (topic == kLeaderTopic) {
+    p.depth = 8;
+    p.writer_instances = l.agents;
+  } else if (topic == kLeaderStateTopic) {
+    p.depth = 64;
+    p.reader_instances = 1;
+  } else if (topic == kMeasurementTopic || topic == kEstimateTopic) {
+    p.depth = 16;
+  } else if (topic == kMapTopic) {
+    p.depth = 1;
+    p.reader_instances = 1;
+  }
+  return p;
+}
+
+}  // namespace flockmap::dds

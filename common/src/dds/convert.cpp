@@ -1,0 +1,250 @@
+#include "flockmap/dds/convert.hpp"
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace flockmap::dds {
+
+namespace {
+
+wire::Vec2 vec(const core::Vec2& v) {
+  wire::Vec2 w;
+  w.x(v.x());
+  w.y(v.y());
+  return w;
+}
+
+core::Vec2 vec(const wire::Vec2& w) { return {w.x(), w.y()}; }
+
+bool finite(const wire::Vec2& w) { return std::isfinite(w.x()) && std::isfinite(w.y()); }
+
+std::string check_agent(std::int32_t a, const Limits& l, const char* what = "agent") {
+  if (a < 0 || a >= l.agents) {
+    return std::string(what) + " id " + std::to_string(a) + " outside 0.." +
+           std::to_string(l.agents - 1);
+  }
+  return "";
+}
+
+std::string check_step(std::int64_t s, const Limits& l) {
+  if (s < 0 || s >= l.steps) {
+    return "step " + std::to_string(s) + " outside 0.." + std::to_string(l.steps - 1);
+  }
+  return "";
+}
+
+// Cell ids ascending, unique, in range; every parallel sequence as long as `cells`.
+std::string check_cells(const std::vector<std::int32_t>& cells, const Limits& l,
+                        std::initializer_list<const std::vector<double>*> parallel) {
+  for (const auto* p : parallel) {
+    if (p->size() != cells.size()) {
+      return "sequences of mismatched length (" + std::to_string(cells.size()) + " cells, " +
+             std::to_string(p->size()) + " values)";
+    }
+  }
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (cells[i] < 0 || cells[i] >= l.cells) {
+      return "cell id " + std::to_string(cells[i]) + " outside 0.." + std::to_string(l.cells - 1);
+    }
+    if (i > 0 && cells[i] <= cells[i - 1]) return "cell ids not ascending and unique";
+  }
+  for (const auto* p : parallel) {
+    for (double v : *p) {
+      if (!std::isfinite(v)) return "a value is not finite";
+    }
+  }
+  return "";
+}
+
+template <class... Checks>
+std::string first_failure(const Checks&... checks) {
+  for (const std::string* c : {&checks...}) {
+    if (!c->empty()) return *c;
+  }
+  return "";
+}
+
+}  // namespace
+
+wire::Pose to_wire(const protocol::Pose& m) {
+  wire::Pose w;
+  w.agent(m.agent);
+  w.step(m.step);
+  w.q(vec(m.q));
+  w.p(vec(m.p));
+  w.informed(m.informed);
+  return w;
+}
+
+std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out) {
+  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l));
+  if (!why.empty()) return why;
+  if (!finite(w.q()) || !finite(w.p())) return "position or velocity not finite";
+  out = {w.agent(), w.step(), vec(w.q()), vec(w.p()), w.informed()};
+  return "";
+}
+
+wire::Iterate to_wire(const protocol::Iterate& m) {
+  wire::Iterate w;
+  w.agent(m.agent);
+  w.step(m.step);
+  w.round(m.round);
+  w.degree(m.degree);
+  w.sensing_range(m.sensing_range);
+  const std::size_t n = m.cells.size();
+  w.cells().resize(n);
+  w.x().resize(n);
+  w.y().resize(n);
+  w.variance().resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    w.cells()[i] = m.cells[i].cell;
+    w.x()[i] = m.cells[i].x;
+    w.y()[i] = m.cells[i].y;
+    w.variance()[i] = m.cells[i].variance;
+  }
+  return w;
+}
+
+std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate& out) {
+  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l),
+                                  check_cells(w.cells(), l, {&w.x(), &w.y(), &w.variance()}));
+  if (!why.empty()) return why;
+  if (w.round() < 0 || w.round() >= l.rounds) {
+    return "round " + std::to_string(w.round()) + " outside 0.." + std::to_string(l.rounds - 1);
+  }
+  if (w.degree() < 0 || w.degree() >= l.agents) return "degree out of range";
+  if (!(w.sensing_range() > 0.0) || !std::isfinite(w.sensing_range())) {
+    return "sensing range not positive";
+  }
+  for (std::size_t i = 0; i < w.cells().size(); ++i) {
+    if (w.variance()[i] < 0.0) return "negative variance";
+    if (w.y()[i] < 0.0) return "negative confidence";
+  }
+  out.agent = w.agent();
+  out.step = w.step();
+  out.round = w.round();
+  out.degree = w.degree();
+  out.sensing_range = w.sensing_range();
+  out.cells.resize(w.cells().size());
+  for (std::size_t i = 0; i < w.cells().size(); ++i) {
+    out.cells[i] = {w.cells()[i], w.x()[i], w.y()[i], w.variance()[i]};
+  }
+  return "";
+}
+
+wire::LeaderCommand to_wire(const protocol::LeaderCommand& m) {
+  wire::LeaderCommand w;
+  w.recipient(m.recipient);
+  w.step(m.step);
+  w.q(vec(m.q));
+  w.p(vec(m.p));
+  return w;
+}
+
+std::string from_wire(const wire::LeaderCommand& w, const Limits& l,
+                      protocol::LeaderCommand& out) {
+  std::string why = first_failure(check_agent(w.recipient(), l, "recipient"), check_step(w.step(), l));
+  if (!why.empty()) return why;
+  if (!finite(w.q()) || !finite(w.p())) return "target not finite";
+  out = {w.recipient(), w.step(), vec(w.q()), vec(w.p())};
+  return "";
+}
+
+wire::RoleAnnouncement to_wire(const protocol::RoleAnnouncement& m) {
+  wire::RoleAnnouncement w;
+  w.agent(m.agent);
+  w.step(m.step);
+  return w;
+}
+
+std::string from_wire(const wire::RoleAnnouncement& w, const Limits& l,
+                      protocol::RoleAnnouncement& out) {
+  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l));
+  if (!why.empty()) return why;
+  out = {w.agent(), w.step()};
+  return "";
+}
+
+wire::LeaderState to_wire(const protocol::LeaderState& m) {
+  wire::LeaderState w;
+  w.step(m.step);
+  w.q(vec(m.q));
+  w.p(vec(m.p));
+  w.informed(m.informed);
+  w.progress(m.progress);
+  return w;
+}
+
+std::string from_wire(const wire::LeaderState& w, const Limits& l, protocol::LeaderState& out) {
+  if (std::string why = check_step(w.step(), l); !why.empty()) return why;
+  if (!finite(w.q()) || !finite(w.p()) || !std::isfinite(w.progress())) {
+    return "target or progress not finite";
+  }
+  for (std::size_t i = 0; i < w.informed().size(); ++i) {
+    if (std::string why = check_agent(w.informed()[i], l); !why.empty()) return why;
+    if (i > 0 && w.informed()[i] <= w.informed()[i - 1]) return "informed ids not ascending";
+  }
+  out = {w.step(), vec(w.q()), vec(w.p()), w.informed(), w.progress()};
+  return "";
+}
+
+wire::MeasurementReport to_wire(const protocol::MeasurementReport& m) {
+  wire::MeasurementReport w;
+  w.agent(m.agent);
+  w.step(m.step);
+  for (const auto& c : m.cells) {
+    w.cells().push_back(c.cell);
+    w.value().push_back(c.value);
+    w.variance().push_back(c.variance);
+  }
+  return w;
+}
+
+std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
+                      protocol::MeasurementReport& out) {
+  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l),
+                                  check_cells(w.cells(), l, {&w.value(), &w.variance()}));
+  if (!why.empty()) return why;
+  for (double v : w.variance()) {
+    if (!(v > 0.0)) return "variance not positive";
+  }
+  out.agent = w.agent();
+  out.step = w.step();
+  out.cells.resize(w.cells().size());
+  for (std::size_t i = 0; i < w.cells().size(); ++i) {
+    out.cells[i] = {w.cells()[i], w.value()[i], w.variance()[i]};
+  }
+  return "";
+}
+
+wire::EstimateReport to_wire(const protocol::EstimateReport& m) {
+  wire::EstimateReport w;
+  w.agent(m.agent);
+  w.step(m.step);
+  for (const auto& c : m.cells) {
+    w.cells().push_back(c.cell);
+    w.estimate().push_back(c.estimate);
+    w.confidence().push_back(c.confidence);
+  }
+  return w;
+}
+
+std::string from_wire(const wire::EstimateReport& w, const Limits& l,
+                      protocol::EstimateReport& out) {
+  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l),
+                                  check_cells(w.cells(), l, {&w.estimate(), &w.confidence()}));
+  if (!why.empty()) return why;
+  for (double c : w.confidence()) {
+    if (!(c > 0.0)) return "confidence not positive";
+  }
+  out.agent = w.agent();
+  out.step = w.step();
+  out.cells.resize(w.cells().size());
+  for (std::size_t i = 0; i < w.cells().size(); ++i) {
+    out.cells[i] = {w.cells()[i], w.estimate()[i], w.confidence()[i]};
+  }
+  return "";
+}
+
+}  // namespace flockmap::dds

@@ -1,0 +1,508 @@
+#include "flockmap/dds/dds_bus.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+
+#include "flockmapPubSubTypes.h"
+#include "flockmapTypeObject.h"
+#include "flockmap/dds/topics.hpp"
+
+namespace flockmap::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+std::string participant_name(Role role, core::AgentId id) {
+  switch (role) {
+    case Role::agent:
+      return "flockmap-agent-" + std::to_string(id);
+    case Role::leader:
+      return "flockmap-leader";
+    case Role::monitor:
+      return "flockmap-monitor";
+    case Role::tool:
+      return "flockmap-tool";
+  }
+  return "?";
+}
+
+namespace {
+
+// The agent id in a participant name "flockmap-agent-K", or -1.
+core::AgentId agent_of(const std::string& name) {
+  static const std::string prefix = "flockmap-agent-";
+  if (name.compare(0, prefix.size(), prefix) != 0) return -1;
+  const std::string digits = name.substr(prefix.size());
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    return -1;
+  }
+  return static_cast<core::AgentId>(std::stol(digits));
+}
+
+fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
+  q.durability().kind = plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                             : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = plan.depth;
+  q.resource_limits().max_instances = plan.writer_instances;
+  q.resource_limits().max_samples_per_instance = plan.depth;
+  q.resource_limits().max_samples = plan.writer_instances * plan.depth;
+  q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
+  q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // A lost fragment must not stall a lock-step round for the default 3 s.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
+  q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  q.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 8, 1);
+  q.writer_resource_limits().matched_subscriber_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 16, 1);
+  return q;
+}
+
+fdds::DataReaderQos reader_qos(const QosPlan& plan) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                             : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = plan.depth;
+  q.resource_limits().max_instances = plan.reader_instances;
+  q.resource_limits().max_samples_per_instance = plan.depth;
+  q.resource_limits().max_samples = plan.reader_instances * plan.depth;
+  q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
+  q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  return q;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+class DdsBus::Impl {
+ public:
+  Impl(DdsBus& bus, const DdsOptions& options);
+  ~Impl();
+
+  template <class Wire>
+  void write(const std::string& topic, const Wire& w);
+
+  // Typed reader: takes every sample, checks it, hands the valid ones to `accept` (which
+  // returns "" or why it refused) with the bus mutex held.
+  template <class Wire>
+  class Reader final : public fdds::DataReaderListener {
+   public:
+    Reader(Impl& impl, std::string topic, std::function<std::string(const Wire&, const std::string&)> accept)
+        : impl_(impl), topic_(std::move(topic)), accept_(std::move(accept)) {}
+    void on_data_available(fdds::DataReader* reader) override {
+      Wire w;
+      fdds::SampleInfo info;
+      while (reader->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        std::lock_guard<std::mutex> held(impl_.bus_.mutex_);
+        const auto& prefix = info.sample_identity.writer_guid().guidPrefix;
+        if (prefix == impl_.own_prefix_) continue;  // already in the mailbox (see post())
+        const std::string sender = impl_.name_of(prefix);
+        ++impl_.bus_.counters_[topic_].received;
+        const std::string why = accept_(w, sender);
+        if (!why.empty()) impl_.bus_.note_rejected(topic_, why);
+        ++impl_.bus_.events_;
+        impl_.bus_.changed_.notify_all();
+      }
+    }
+
+   private:
+    Impl& impl_;
+    std::string topic_;
+    std::function<std::string(const Wire&, const std::string&)> accept_;
+  };
+
+  class ParticipantListener final : public fdds::DomainParticipantListener {
+   public:
+    explicit ParticipantListener(Impl& impl) : impl_(impl) {}
+    void on_participant_discovery(fdds::DomainParticipant* /*p*/,
+                                  frtps::ParticipantDiscoveryInfo&& info) override {
+      std::lock_guard<std::mutex> held(impl_.bus_.mutex_);
+      const std::string name = info.info.m_participantName.to_string();
+      const auto prefix = info.info.m_guid.guidPrefix;
+      using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+      if (info.status == S::DISCOVERED_PARTICIPANT) {
+        // First come, first bound: a second participant using a taken name is an impostor.
+        if (impl_.prefix_of_name_.emplace(name, prefix).second) impl_.name_of_prefix_[prefix] = name;
+        impl_.bus_.on_participant(name, true);
+      } else if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT) {
+        const auto it = impl_.prefix_of_name_.find(name);
+        if (it != impl_.prefix_of_name_.end() && it->second == prefix) {
+          impl_.bus_.on_participant_left(name, info.status == S::DROPPED_PARTICIPANT);
+        }
+      }
+      ++impl_.bus_.events_;
+        impl_.bus_.changed_.notify_all();
+    }
+
+   private:
+    Impl& impl_;
+  };
+
+  std::string name_of(const frtps::GuidPrefix_t& prefix) const {
+    const auto it = name_of_prefix_.find(prefix);
+    return it == name_of_prefix_.end() ? std::string() : it->second;
+  }
+
+  template <class PubSub>
+  fdds::Topic* topic(const std::string& name);
+  template <class Wire>
+  void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
+                  std::function<std::string(const Wire&, const std::string&)> accept);
+  void add_writer(const std::string& topic_name);
+
+  DdsBus& bus_;
+  ParticipantListener participant_listener_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, fdds::DataWriter*> writers_;
+  std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners_;
+  std::map<frtps::GuidPrefix_t, std::string> name_of_prefix_;
+  std::map<std::string, frtps::GuidPrefix_t> prefix_of_name_;
+  std::string own_name_;
+  frtps::GuidPrefix_t own_prefix_;
+};
+
+DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
+    : bus_(bus), participant_listener_(*this) {
+  registerflockmapTypes();  // type objects, needed by the SQL content filter
+  own_name_ = participant_name(bus.role_, bus.id_);
+  participant_ = create_participant(options, own_name_, &participant_listener_);
+  own_prefix_ = participant_->guid().guidPrefix;
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw std::runtime_error("could not create the DDS publisher or subscriber");
+  }
+  topic<wire::PosePubSubType>(kPoseTopic);
+  topic<wire::IteratePubSubType>(kConsensusTopic);
+  topic<wire::LeaderCommandPubSubType>(kLeaderTopic);
+  topic<wire::RoleAnnouncementPubSubType>(kRoleTopic);
+  topic<wire::LeaderStatePubSubType>(kLeaderStateTopic);
+  topic<wire::MeasurementReportPubSubType>(kMeasurementTopic);
+  topic<wire::EstimateReportPubSubType>(kEstimateTopic);
+  topic<wire::GlobalMapPubSubType>(kMapTopic);
+}
+
+DdsBus::Impl::~Impl() {
+  // Let what was written reach its readers before the participant goes (the last estimates
+  // matter to the monitor), but never wait long for a reader that is gone.
+  for (auto& [name, w] : writers_) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  destroy_participant(participant_);
+}
+
+template <class PubSub>
+fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
+  fdds::TypeSupport type(new PubSub());
+  type->auto_fill_type_object(true);
+  type->auto_fill_type_information(true);
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("could not register the DDS type of " + name);
+  }
+  fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("could not create the DDS topic " + name);
+  topics_[name] = t;
+  return t;
+}
+
+void DdsBus::Impl::add_writer(const std::string& topic_name) {
+  const QosPlan plan = qos_plan(topic_name, bus_.limits_);
+  fdds::DataWriter* w = publisher_->create_datawriter(topics_.at(topic_name),
+                                                      writer_qos(plan, bus_.limits_.agents));
+  if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
+  writers_[topic_name] = w;
+  bus_.counters_[topic_name];  // listed (at 0) even if nothing is ever sent
+}
+
+template <class Wire>
+void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescription* description,
+                              std::function<std::string(const Wire&, const std::string&)> accept) {
+  auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(accept));
+  const QosPlan plan = qos_plan(topic_name, bus_.limits_);
+  fdds::DataReader* r = subscriber_->create_datareader(description, reader_qos(plan),
+                                                       listener.get(),
+                                                       fdds::StatusMask::data_available());
+  if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);
+  listeners_.push_back(std::move(listener));
+  bus_.counters_[topic_name];  // listed (at 0) even if nothing ever arrives
+}
+
+template <class Wire>
+void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
+  const auto it = writers_.find(topic);
+  if (it == writers_.end()) throw std::logic_error("this process does not write " + topic);
+  Wire copy = w;
+  if (!it->second->write(&copy)) {  // Fast DDS 2.9: write(void*) returns a bool
+    std::fprintf(stderr, "%s: writing a sample on %s failed\n", own_name_.c_str(), topic.c_str());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Limits& limits)
+    : role_(role), id_(id), limits_(limits) {
+  impl_ = std::make_unique<Impl>(*this, options);
+  Impl& io = *impl_;
+
+  // Accepts a message claiming `agent` only from the participant of that agent.
+  auto from_agent = [this](const std::string& topic, core::AgentId agent, const std::string& sender) {
+    return accept_sender(topic, sender, participant_name(Role::agent, agent));
+  };
+  auto put = [this](const auto& m) -> std::string {
+    return mailbox_.put(m) ? std::string() : std::string("duplicate sample");
+  };
+
+  auto pose_reader = [&]() {
+    io.add_reader<wire::Pose>(kPoseTopic, io.topics_.at(kPoseTopic),
+                              [this, from_agent, put](const wire::Pose& w, const std::string& sender) {
+                                protocol::Pose m;
+                                if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+                                if (!from_agent(kPoseTopic, m.agent, sender)) return std::string("wrong sender");
+                                auto& last = last_pose_step_[m.agent];
+                                last = std::max(last, m.step);
+                                return put(m);
+                              });
+  };
+
+  switch (role) {
+    case Role::agent: {
+      for (const char* t : {kPoseTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic, kEstimateTopic}) {
+        io.add_writer(t);
+      }
+      pose_reader();
+      io.add_reader<wire::Iterate>(
+          kConsensusTopic, io.topics_.at(kConsensusTopic),
+          [this, from_agent, put](const wire::Iterate& w, const std::string& sender) {
+            protocol::Iterate m;
+            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+            if (!from_agent(kConsensusTopic, m.agent, sender)) return std::string("wrong sender");
+            return put(m);
+          });
+      io.add_reader<wire::RoleAnnouncement>(
+          kRoleTopic, io.topics_.at(kRoleTopic),
+          [this, from_agent, put](const wire::RoleAnnouncement& w, const std::string& sender) {
+            protocol::RoleAnnouncement m;
+            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+            if (!from_agent(kRoleTopic, m.agent, sender)) return std::string("wrong sender");
+            return put(m);
+          });
+      // The leader's commands, filtered on the recipient before delivery: this reader never
+      // holds another agent's command.
+      fdds::ContentFilteredTopic* mine = io.participant_->create_contentfilteredtopic(
+          std::string(kLeaderTopic) + "/" + participant_name(Role::agent, id),
+          io.topics_.at(kLeaderTopic), "recipient = %0", {std::to_string(id)});
+      if (mine == nullptr) throw std::runtime_error("could not create the leader content filter");
+      io.add_reader<wire::LeaderCommand>(
+          kLeaderTopic, mine,
+          [this, put](const wire::LeaderCommand& w, const std::string& sender) {
+            protocol::LeaderCommand m;
+            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+            if (!accept_sender(kLeaderTopic, sender, participant_name(Role::leader))) {
+              return std::string("wrong sender");
+            }
+            if (m.recipient != id_) return std::string("addressed to agent ") + std::to_string(m.recipient);
+            return put(m);
+          });
+      break;
+    }
+    case Role::leader:
+      io.add_writer(kLeaderTopic);
+      io.add_writer(kLeaderStateTopic);
+      pose_reader();
+      break;
+    case Role::monitor:
+    case Role::tool:
+      if (role == Role::monitor) io.add_writer(kMapTopic);
+      pose_reader();
+      io.add_reader<wire::LeaderState>(
+          kLeaderStateTopic, io.topics_.at(kLeaderStateTopic),
+          [this, put](const wire::LeaderState& w, const std::string& sender) {
+            protocol::LeaderState m;
+            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+            if (!accept_sender(kLeaderStateTopic, sender, participant_name(Role::leader))) {
+              return std::string("wrong sender");
+            }
+            return put(m);
+          });
+      io.add_reader<wire::MeasurementReport>(
+          kMeasurementTopic, io.topics_.at(kMeasurementTopic),
+          [this, from_agent, put](const wire::MeasurementReport& w, const std::string& sender) {
+            protocol::MeasurementReport m;
+            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+            if (!from_agent(kMeasurementTopic, m.agent, sender)) return std::string("wrong sender");
+            return put(m);
+          });
+      io.add_reader<wire::EstimateReport>(
+          kEstimateTopic, io.topics_.at(kEstimateTopic),
+          [this, from_agent, put](const wire::EstimateReport& w, const std::string& sender) {
+            protocol::EstimateReport m;
+            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+            if (!from_agent(kEstimateTopic, m.agent, sender)) return std::string("wrong sender");
+            return put(m);
+          });
+      break;
+  }
+}
+
+DdsBus::~DdsBus() { impl_.reset(); }
+
+bool DdsBus::accept_sender(const std::string& /*topic*/, const std::string& sender,
+                           const std::string& expected) {
+  return sender == expected;
+}
+
+void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
+  ++counters_[topic].rejected;
+  // Say so, but not a thousand times: the first few of each reason.
+  const std::string key = topic + ": " + why;
+  if (++reject_reasons_logged_[key] <= 3) {
+    std::fprintf(stderr, "%s: rejected a sample on %s: %s\n",
+                 participant_name(role_, id_).c_str(), topic.c_str(), why.c_str());
+  }
+}
+
+void DdsBus::on_participant(const std::string& name, bool /*alive*/) { seen_names_.insert(name); }
+
+void DdsBus::on_participant_left(const std::string& name, bool dropped) {
+  gone_names_.insert(name);
+  const core::AgentId a = agent_of(name);
+  if (a < 0 || a >= limits_.agents || (role_ == Role::agent && a == id_)) return;
+  // An agent that sent its last step and left in good order is done, not lost (it waited
+  // for its samples to be acknowledged before leaving). One that stopped answering (its
+  // lease ran out: killed, crashed, cut off) or left early is lost.
+  const auto last = last_pose_step_.find(a);
+  const bool finished = last != last_pose_step_.end() && last->second >= limits_.steps - 1;
+  if (dropped) {
+    declare_lost(a, "its DDS participant stopped answering (lease expired)");
+  } else if (!finished) {
+    declare_lost(a, "its DDS participant left before the end of the run");
+  }
+}
+
+void DdsBus::declare_lost(core::AgentId a, const std::string& reason) {
+  if (lost_.insert(a).second) {
+    losses_.emplace_back(a, reason);
+    ++events_;
+    changed_.notify_all();
+  }
+}
+
+bool DdsBus::seen(Role r, core::AgentId id) const {
+  return seen_names_.count(participant_name(r, id)) > 0;
+}
+
+bool DdsBus::gone(Role r, core::AgentId id) const {
+  return gone_names_.count(participant_name(r, id)) > 0;
+}
+
+int DdsBus::agents_seen() const {
+  int n = 0;
+  for (const auto& name : seen_names_) {
+    const core::AgentId a = agent_of(name);
+    n += (a >= 0 && a < limits_.agents) ? 1 : 0;
+  }
+  return n;
+}
+
+void DdsBus::wait(std::unique_lock<std::mutex>& held, std::chrono::milliseconds timeout,
+                  std::uint64_t seen) {
+  changed_.wait_for(held, timeout, [this, seen] { return woken_ || events_ != seen; });
+  woken_ = false;
+}
+
+void DdsBus::wake() {
+  std::lock_guard<std::mutex> held(mutex_);
+  woken_ = true;
+  changed_.notify_all();
+}
+
+// Publishing happens with the bus mutex held (from the runner). The sample goes into this
+// process's own mailbox at once (it reads its own poses, iterates and roles) and into the
+// outbox; flush() writes the outbox to DDS with the mutex released, because Fast DDS may
+// deliver to a reader of the same process synchronously, from inside write().
+template <class Msg>
+void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
+  ++counters_[topic].sent;
+  if (self_read) mailbox_.put(m);
+  outbox_.emplace_back([this, topic, w = to_wire(m)] { impl_->write(topic, w); });
+}
+
+void DdsBus::publish(const protocol::Pose& m) { post(kPoseTopic, m, true); }
+void DdsBus::publish(const protocol::Iterate& m) { post(kConsensusTopic, m, role_ == Role::agent); }
+void DdsBus::publish(const protocol::LeaderCommand& m) { post(kLeaderTopic, m, false); }
+void DdsBus::publish(const protocol::RoleAnnouncement& m) { post(kRoleTopic, m, role_ == Role::agent); }
+void DdsBus::publish(const protocol::LeaderState& m) { post(kLeaderStateTopic, m, false); }
+void DdsBus::publish(const protocol::MeasurementReport& m) { post(kMeasurementTopic, m, false); }
+void DdsBus::publish(const protocol::EstimateReport& m) { post(kEstimateTopic, m, false); }
+
+void DdsBus::publish_map(const wire::GlobalMap& m) {
+  ++counters_[kMapTopic].sent;
+  outbox_.emplace_back([this, m] { impl_->write(kMapTopic, m); });
+}
+
+void DdsBus::flush() {
+  std::vector<std::function<void()>> out;
+  {
+    std::lock_guard<std::mutex> held(mutex_);
+    out.swap(outbox_);
+  }
+  for (auto& write : out) write();
+}
+
+// An agent hears its own samples too (DDS delivers them to its own readers); lookups read the
+// mailbox, which holds everything accepted.
+const protocol::Pose* DdsBus::pose(core::AgentId a, core::Step s) { return mailbox_.pose(a, s); }
+const protocol::Iterate* DdsBus::iterate(core::AgentId a, core::Step s, int round) {
+  return mailbox_.iterate(a, s, round);
+}
+const protocol::LeaderCommand* DdsBus::leader_command(core::Step s) {
+  return mailbox_.leader_command(s);
+}
+bool DdsBus::role(core::AgentId a, core::Step s) { return mailbox_.role(a, s); }
+const protocol::LeaderState* DdsBus::leader_state(core::Step s) { return mailbox_.leader_state(s); }
+const protocol::MeasurementReport* DdsBus::measurement(core::AgentId a, core::Step s) {
+  return mailbox_.measurement(a, s);
+}
+const protocol::EstimateReport* DdsBus::estimate(core::AgentId a, core::Step s) {
+  return mailbox_.estimate(a, s);
+}
+
+std::vector<core::AgentId> DdsBus::members(core::Step /*step*/) {
+  std::vector<core::AgentId> out;
+  out.reserve(static_cast<std::size_t>(limits_.agents));
+  for (core::AgentId a = 0; a < limits_.agents; ++a) {
+    if (lost_.count(a) == 0) out.push_back(a);
+  }
+  return out;
+}
+
+void DdsBus::release_before(core::Step step) { mailbox_.release_before(step); }
+
+}  // namespace flockmap::dds

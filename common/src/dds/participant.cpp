@@ -1,0 +1,151 @@
+#include "flockmap/dds/participant.hpp"
+
+#include <arpa/inet.h>
+
+#include <memory>
+#include <stdexcept>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+namespace flockmap::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+namespace {
+
+bool is_ipv4(const std::string& s) {
+  in_addr a{};
+  return inet_pton(AF_INET, s.c_str(), &a) == 1;
+}
+
+frtps::Locator_t udp_locator(const std::string& address, std::uint32_t port) {
+  frtps::Locator_t l;
+  l.kind = LOCATOR_KIND_UDPv4;
+  frtps::IPLocator::setIPv4(l, address);
+  l.port = port;
+  return l;
+}
+
+bool split_host_port(const std::string& s, std::string& host, std::uint32_t& port) {
+  const auto colon = s.rfind(':');
+  if (colon == std::string::npos) return false;
+  host = s.substr(0, colon);
+  try {
+    std::size_t used = 0;
+    const unsigned long p = std::stoul(s.substr(colon + 1), &used);
+    if (used != s.size() - colon - 1 || p == 0 || p > 65535) return false;
+    port = static_cast<std::uint32_t>(p);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return is_ipv4(host);
+}
+
+eprosima::fastrtps::Duration_t seconds(double s) {
+  const auto whole = static_cast<std::int32_t>(s);
+  return eprosima::fastrtps::Duration_t(whole, static_cast<std::uint32_t>((s - whole) * 1e9));
+}
+
+}  // namespace
+
+std::string validate(const DdsOptions& o) {
+  if (o.domain < 0 || o.domain > 232) return "--domain must be 0 to 232";
+  if (o.profile == "localhost") return "";
+  if (o.profile == "peers") {
+    if (o.peers.empty()) return "--profile peers needs --peers HOST[,HOST...]";
+    for (const auto& p : o.peers) {
+      if (!is_ipv4(p)) return "--peers: '" + p + "' is not an IPv4 address";
+    }
+    return "";
+  }
+  if (o.profile == "server") {
+    std::string host;
+    std::uint32_t port = 0;
+    if (!split_host_port(o.server, host, port)) {
+      return "--profile server needs --server IPV4:PORT, got '" + o.server + "'";
+    }
+    return "";
+  }
+  if (o.profile.empty()) return "--profile is empty";
+  return "";  // an XML file: Fast DDS checks it when it loads
+}
+
+fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::string& name,
+                                            fdds::DomainParticipantListener* listener) {
+  if (const std::string why = validate(o); !why.empty()) throw std::runtime_error(why);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+
+  fdds::DomainParticipantQos qos;
+  const bool own_xml = o.profile != "localhost" && o.profile != "peers" && o.profile != "server";
+  if (own_xml) {
+    if (factory->load_XML_profiles_file(o.profile) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(o.profile + ": not a loadable Fast DDS XML profile file");
+    }
+    qos = factory->get_default_participant_qos();
+  } else {
+    qos.transport().use_builtin_transports = false;
+    if (o.profile == "localhost") {
+      // Shared memory only where every peer is on this computer; across hosts it cannot
+      // help, and on hosts that share one kernel (containers, network namespaces) it would
+      // bypass the network being configured.
+      auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+      if (o.shm_segment_size > 0) shm->segment_size(o.shm_segment_size);
+      qos.transport().user_transports.push_back(shm);
+    }
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    auto& builtin = qos.wire_protocol().builtin;
+    builtin.discovery_config.leaseDuration = seconds(o.lease_seconds);
+    builtin.discovery_config.leaseDuration_announcementperiod = seconds(o.lease_seconds / 4.0);
+    builtin.initialPeersList.clear();
+    builtin.metatrafficMulticastLocatorList.clear();
+    builtin.metatrafficUnicastLocatorList.clear();
+    if (o.profile == "localhost") {
+      // Everything on 127.0.0.1: a custom metatraffic unicast locator turns off the default
+      // multicast discovery; initial peers probe the well-known ports of every local
+      // participant id up to the expected number of processes.
+      udp->interfaceWhiteList.emplace_back("127.0.0.1");
+      builtin.metatrafficUnicastLocatorList.push_back(udp_locator("127.0.0.1", 0));
+      builtin.initialPeersList.push_back(udp_locator("127.0.0.1", 0));
+      builtin.discovery_config.initial_announcements.count = 5;
+      qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator("127.0.0.1", 0));
+    } else if (o.profile == "peers") {
+      builtin.metatrafficUnicastLocatorList.push_back(udp_locator("0.0.0.0", 0));
+      for (const auto& host : o.peers) builtin.initialPeersList.push_back(udp_locator(host, 0));
+      builtin.initialPeersList.push_back(udp_locator("127.0.0.1", 0));
+    } else {  // server
+      std::string host;
+      std::uint32_t port = 0;
+      split_host_port(o.server, host, port);
+      builtin.discovery_config.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
+      frtps::RemoteServerAttributes server;
+      frtps::get_server_client_default_guidPrefix(0, server.guidPrefix);  // `fastdds discovery -i 0`
+      server.metatrafficUnicastLocatorList.push_back(udp_locator(host, port));
+      builtin.discovery_config.m_DiscoveryServers.push_back(server);
+    }
+    udp->maxInitialPeersRange = static_cast<std::uint32_t>(std::max(4, o.participants + 4));
+    qos.transport().user_transports.push_back(udp);
+  }
+  qos.name(name);
+
+  auto* p = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain), qos, listener,
+                                        fdds::StatusMask::none());
+  if (p == nullptr) {
+    throw std::runtime_error("could not create the DDS participant (profile " + o.profile +
+                             ", domain " + std::to_string(o.domain) + ")");
+  }
+  return p;
+}
+
+void destroy_participant(fdds::DomainParticipant* p) {
+  if (p == nullptr) return;
+  p->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(p);
+}
+
+}  // namespace flockmap::dds

@@ -1,0 +1,41 @@
+// flockmap-leader: the virtual leader, as its own process over DDS.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "flockmap/app/process.hpp"
+#include "flockmap/leader/leader_runner.hpp"
+#include "flockmap/scenario/schedule.hpp"
+
+int main(int argc, char** argv) {
+  using namespace flockmap;
+  CLI::App app{"flockmap-leader: the virtual leader of a flockmap swarm", "flockmap-leader"};
+  app::ScenarioOptions so;
+  app::add_scenario_options(app, so);
+  app::DdsCliOptions dso;
+  app::add_dds_options(app, dso);
+  std::string stats_file;
+  app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
+
+  return app::run_main(app, argc, argv, [&]() -> int {
+    const app::ProcessContext c = app::make_context(so, dso);
+    const auto& s = c.scenario;
+    const auto& stop = app::stop_requested();
+    flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::leader, 0, c.limits);
+    leader::LeaderRunner runner(bus, s.make_path(), scenario::make_schedule(s), s.dt);
+    flockmap::dds::LoopStats stats;
+    std::vector<core::AgentId> informed;
+    auto log_informed = [&] {
+      if (runner.informed() == informed) return;
+      informed = runner.informed();
+      std::string ids;
+      for (core::AgentId a : informed) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+      std::fprintf(stderr, "flockmap-leader: step %lld: informed agents %s\n",
+                   static_cast<long long>(runner.step() - 1), ids.c_str());
+    };
+    const auto result =
+        flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats, log_informed);
+    app::write_stats(stats_file, bus, stats, result);
+    return app::exit_status(result, "flockmap-leader");
+  });
+}

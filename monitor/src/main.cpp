@@ -1,0 +1,160 @@
+// flockmap-monitor: assembles the global map from the agents' estimates over DDS, publishes
+// it on flockmap/map, and writes the results folder.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <memory>
+#include <set>
+
+#include "flockmap/app/process.hpp"
+#include "flockmap/dds/topics.hpp"
+#include "flockmap/monitor/monitor_runner.hpp"
+#include "flockmap/monitor/results.hpp"
+#include "flockmap/scenario/schedule.hpp"
+
+namespace {
+
+using namespace flockmap;
+
+// Publishes the global map whenever the agents' fused maps come in, and at the last step.
+class MapPublisher final : public monitor::StepSink {
+ public:
+  MapPublisher(const monitor::MonitorNode& node, flockmap::dds::DdsBus& bus, const protocol::Schedule& sch)
+      : node_(node), bus_(bus), schedule_(sch) {}
+  void on_step(const std::vector<protocol::Pose>& /*poses*/, const protocol::LeaderState& /*l*/,
+               const monitor::SeriesRow& row) override {
+    if (!schedule_.publishes_estimate(row.step)) return;
+    const auto& g = node_.grid();
+    const auto& map = node_.global_map();
+    wire::GlobalMap m;
+    m.version(wire::PROTOCOL_VERSION);
+    m.step(row.step);
+    m.steps(schedule_.steps);
+    m.x_min(g.x_min());
+    m.y_min(g.y_min());
+    m.spacing(g.spacing());
+    m.nx(g.nx());
+    m.ny(g.ny());
+    m.estimate(map.estimate);
+    m.confidence(map.confidence);
+    m.coverage(row.coverage);
+    m.rmse(row.rmse);
+    bus_.publish_map(m);
+  }
+
+ private:
+  const monitor::MonitorNode& node_;
+  flockmap::dds::DdsBus& bus_;
+  protocol::Schedule schedule_;
+};
+
+// Progress lines on stdout for `flockmap run` (and people), and what the run lost and when.
+class Journal final : public monitor::StepSink {
+ public:
+  Journal(core::Step total, int agents) : total_(total), every_(std::max<core::Step>(1, total / 200)) {
+    for (core::AgentId a = 0; a < agents; ++a) present_.insert(a);
+  }
+  void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& leader,
+               const monitor::SeriesRow& row) override {
+    std::set<core::AgentId> now;
+    for (const auto& p : poses) now.insert(p.agent);
+    for (core::AgentId a : present_) {
+      if (now.count(a) == 0) lost_at_[a] = row.step;
+    }
+    present_ = now;
+    if (leader.informed != informed_) {
+      informed_ = leader.informed;
+      changes_.push_back({row.step, informed_});
+    }
+    if (row.step % every_ == 0 || row.step + 1 == total_) {
+      std::printf("progress step=%lld total=%lld coverage=%.6f rmse=%.6f members=%d\n",
+                  static_cast<long long>(row.step + 1), static_cast<long long>(total_),
+                  row.coverage, std::isnan(row.rmse) ? -1.0 : row.rmse, row.members);
+      std::fflush(stdout);
+    }
+  }
+  const std::map<core::AgentId, core::Step>& lost_at() const { return lost_at_; }
+  const std::vector<std::pair<core::Step, std::vector<core::AgentId>>>& informed_changes() const {
+    return changes_;
+  }
+
+ private:
+  core::Step total_, every_;
+  std::set<core::AgentId> present_;
+  std::map<core::AgentId, core::Step> lost_at_;
+  std::vector<core::AgentId> informed_;
+  std::vector<std::pair<core::Step, std::vector<core::AgentId>>> changes_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"flockmap-monitor: the global map of a flockmap swarm", "flockmap-monitor"};
+  app::ScenarioOptions so;
+  app::add_scenario_options(app, so);
+  app::DdsCliOptions dso;
+  app::add_dds_options(app, dso);
+  std::string out;
+  app.add_option("--out", out, "results folder (default: results/NAME-run-TIMESTAMP)");
+
+  return app::run_main(app, argc, argv, [&]() -> int {
+    const auto start = std::chrono::steady_clock::now();
+    const app::ProcessContext c = app::make_context(so, dso);
+    const auto& s = c.scenario;
+    const std::string dir = app::prepare_out_dir(out, s, "run");
+    const auto& stop = app::stop_requested();
+    const protocol::Schedule schedule = scenario::make_schedule(s);
+    const core::Grid grid = s.make_grid();
+    monitor::MonitorNode node(grid, grid.sample(*s.make_field()), s.agents.comm_range);
+    monitor::ResultsWriter writer(dir, s);
+    flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::monitor, 0, c.limits);
+    MapPublisher publisher(node, bus, schedule);
+    Journal journal(schedule.steps, s.agents.count);
+    monitor::MonitorRunner runner(node, bus, schedule, {&writer, &publisher, &journal});
+    flockmap::dds::LoopOptions loop = c.loop;
+    loop.needs_monitor = false;
+    flockmap::dds::LoopStats stats;
+    const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats);
+    writer.close();
+    if (result != flockmap::dds::LoopResult::finished) return app::exit_status(result, "flockmap-monitor");
+
+    writer.write_map(node);
+    nlohmann::json m = monitor::metrics_json(s, node.summary());
+    m["mode"] = "run";
+    m["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    auto held = bus.lock();
+    nlohmann::json lost = nlohmann::json::array();
+    for (const auto& [agent, reason] : bus.losses()) {
+      const auto at = journal.lost_at().find(agent);
+      lost.push_back({{"agent", agent},
+                      {"reason", reason},
+                      {"step", at == journal.lost_at().end() ? nlohmann::json(nullptr)
+                                                             : nlohmann::json(at->second)}});
+    }
+    m["lost_agents"] = lost;
+    m["drops"] = lost.size();
+    nlohmann::json changes = nlohmann::json::array();
+    for (const auto& [step, ids] : journal.informed_changes()) {
+      changes.push_back({{"step", step}, {"informed", ids}});
+    }
+    m["informed_changes"] = changes;
+    nlohmann::json topics = nlohmann::json::object();
+    std::uint64_t rejected = 0;
+    for (const auto& [topic, k] : bus.counters()) {
+      topics[topic] = {{"sent", k.sent}, {"received", k.received}, {"rejected", k.rejected}};
+      rejected += k.rejected;
+    }
+    m["dds_topics"] = topics;
+    m["dds_rejected"] = rejected;
+    m["dds_duplicates"] = bus.duplicates();
+    m["dds_timeouts"] = stats.timeouts;
+    m["dds_profile"] = c.dds.profile;
+    m["dds_domain"] = c.dds.domain;
+    writer.write_metrics(m);
+    std::printf("done dir=%s\n", dir.c_str());
+    std::fflush(stdout);
+    return app::kExitOk;
+  });
+}

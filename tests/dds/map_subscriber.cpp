@@ -1,0 +1,123 @@
+// An external tool's view of the map: written only against idl/flockmap.idl and the QoS the
+// README documents for flockmap/map (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1), with its own
+// localhost-only participant set-up (none of flockmap's DDS code).
+//
+// usage: map_subscriber DOMAIN TIMEOUT_SECONDS MIN_STEP
+// Prints "map step=S steps=T nx=X ny=Y known=K coverage=C" for the first map whose step is at
+// least MIN_STEP and exits 0; exits 1 if none came within the timeout, 2 on bad arguments.
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include "flockmapPubSubTypes.h"
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+
+namespace {
+
+struct Listener : DataReaderListener {
+  std::mutex m;
+  std::condition_variable cv;
+  long long min_step = 0;
+  bool got = false;
+  flockmap::wire::GlobalMap map;
+  void on_data_available(DataReader* reader) override {
+    flockmap::wire::GlobalMap sample;
+    SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(m);
+      if (!got && sample.step() >= min_step) {
+        map = sample;
+        got = true;
+        cv.notify_all();
+      }
+    }
+  }
+};
+
+Locator_t local(uint32_t port) {
+  Locator_t l;
+  IPLocator::setIPv4(l, "127.0.0.1");
+  l.port = port;
+  return l;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: map_subscriber DOMAIN TIMEOUT_SECONDS MIN_STEP\n");
+    return 2;
+  }
+  const int domain = std::atoi(argv[1]);
+  const double timeout = std::atof(argv[2]);
+  Listener listener;
+  listener.min_step = std::atoll(argv[3]);
+
+  DomainParticipantQos pq;
+  pq.name("map-subscriber-test-tool");
+  pq.transport().use_builtin_transports = false;
+  pq.transport().user_transports.push_back(
+      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.emplace_back("127.0.0.1");
+  udp->maxInitialPeersRange = 64;
+  pq.transport().user_transports.push_back(udp);
+  pq.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(local(0));
+  pq.wire_protocol().builtin.initialPeersList.push_back(local(0));
+  DomainParticipant* p = DomainParticipantFactory::get_instance()->create_participant(domain, pq);
+  if (p == nullptr) return 1;
+  TypeSupport type(new flockmap::wire::GlobalMapPubSubType());
+  type.register_type(p);
+  Topic* topic = p->create_topic("flockmap/map", type.get_type_name(), TOPIC_QOS_DEFAULT);
+  Subscriber* sub = p->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  DataReaderQos rq = DATAREADER_QOS_DEFAULT;
+  rq.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  rq.history().kind = KEEP_LAST_HISTORY_QOS;
+  rq.history().depth = 1;
+  rq.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  DataReader* reader =
+      topic && sub ? sub->create_datareader(topic, rq, &listener, StatusMask::data_available()) : nullptr;
+  int rc = 1;
+  if (reader != nullptr) {
+    std::unique_lock<std::mutex> lock(listener.m);
+    if (listener.cv.wait_for(lock, std::chrono::duration<double>(timeout), [&] { return listener.got; })) {
+      const auto& m = listener.map;
+      std::size_t known = 0;
+      for (double v : m.estimate()) known += std::isnan(v) ? 0 : 1;
+      const bool sane = m.version() == 1 && m.nx() > 0 && m.ny() > 0 &&
+                        m.estimate().size() == static_cast<std::size_t>(m.nx()) * m.ny() &&
+                        m.confidence().size() == m.estimate().size();
+      std::printf("map step=%lld steps=%lld nx=%d ny=%d known=%zu coverage=%.6f sane=%d\n",
+                  static_cast<long long>(m.step()), static_cast<long long>(m.steps()), m.nx(), m.ny(),
+                  known, m.coverage(), sane ? 1 : 0);
+      rc = sane ? 0 : 1;
+    } else {
+      std::fprintf(stderr, "map_subscriber: no map with step >= %lld within %.1f s\n", listener.min_step,
+                   timeout);
+    }
+  }
+  p->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(p);
+  return rc;
+}

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# `flockmap run` with 7 agent processes reproduces `flockmap sim` bit for bit, loses no one,
+# and the leader's samples reach the informed agents' DataReaders and no other agent's.
+# usage (inside scripts/netns-run): run_vs_sim.sh BIN_DIR SOURCE_DIR DOMAIN
+source "$(dirname "$0")/lib.sh"
+bin=$1 src=$2 domain=$3
+steps=600
+short_scenario "$src" $steps "$work/s.yaml" || exit 1
+
+"$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/run" --domain "$domain" >"$work/run.out" 2>&1
+rc=$?
+cat "$work/run.out"
+check "flockmap run exits 0" test $rc -eq 0
+((rc == 0)) || show_logs "$work/run"
+"$bin/flockmap" sim --scenario "$work/s.yaml" --out "$work/sim" --quiet
+check "map.csv is byte-identical to flockmap sim's" cmp "$work/run/map.csv" "$work/sim/map.csv"
+check "trajectories.csv is byte-identical too" cmp "$work/run/trajectories.csv" "$work/sim/trajectories.csv"
+check "series.csv is byte-identical too" cmp "$work/run/series.csv" "$work/sim/series.csv"
+check "no agent was lost (metrics.json)" test "$(json "$work/run/metrics.json" "m['drops']")" = 0
+check "the summary says no agent was lost" grep -q "no agent was lost" "$work/run.out"
+
+informed=$(sed -n 's/.*step 0: informed agents \([0-9,]*\).*/\1/p' "$work/run/logs/leader.log" | head -n 1)
+check "the leader chose 2 informed agents ($informed)" test "$(echo "$informed" | tr ',' '\n' | grep -c .)" = 2
+for i in 0 1 2 3 4 5 6; do
+  got=$(json "$work/run/logs/agent-$i.stats.json" "m['topics']['flockmap/leader']['received']")
+  if [[ ",$informed," == *",$i,"* ]]; then
+    check "informed agent $i's leader DataReader got all $steps commands (got $got)" test "$got" = $steps
+  else
+    check "uninformed agent $i's leader DataReader got no sample (got $got)" test "$got" = 0
+  fi
+done
+finish
