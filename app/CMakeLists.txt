@@ -11,7 +11,7 @@ add_library(flockmap_process
   src/process.cpp
 )
 target_include_directories(flockmap_process PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(flockmap_process PUBLIC flockmap::cli flockmap::dds PRIVATE nlohmann_json::nlohmann_json flockmap::warnings)
+target_link_libraries(flockmap_process PUBLIC flockmap::cli flockmap::dds spdlog::spdlog PRIVATE nlohmann_json::nlohmann_json flockmap::warnings)
 add_library(flockmap::process ALIAS flockmap_process)
 
 add_executable(flockmap

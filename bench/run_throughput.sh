@@ -140,7 +140,7 @@ results = [json.loads(l) for l in open(sys.argv[1])]
 floor = {}
 if os.path.exists(sys.argv[2]):
     for line in open(sys.argv[2]):
-        n, b, wire, r, med, mean, p90, per, stalls = line.strip().split(",")
+        transport, n, b, wire, r, med, mean, p90, per, stalls = line.strip().split(",")
         floor[(int(n), int(b))] = {"median": float(med), "mean": float(mean), "cpu_per": float(per)}
 
 def load(r):
@@ -165,6 +165,20 @@ def load(r):
         if f.endswith(".stats.json"):
             delivered += sum(t["received"] for t in json.load(open(os.path.join(logs, f)))["topics"].values())
     r["delivered"] = delivered
+    # Whether every agent ran to its last step, and whom the agents themselves dropped (the
+    # monitor's drops also count agents that left after finishing; see "at_end" below).
+    finished, agent_lost = 0, set()
+    for a in range(r["agents"]):
+        f = os.path.join(logs, f"agent-{a}.stats.json")
+        if os.path.exists(f):
+            st = json.load(open(f))
+            finished += st.get("result") == "finished"
+            agent_lost.update(x["agent"] for x in st.get("lost_agents", []))
+    r["finished"] = finished
+    r["agent_lost"] = sorted(agent_lost)
+    r["at_end"] = sum(1 for x in r["lost"] if x.get("step") is None or x["step"] >= steps - 1)
+    r["clean"] = (r["rc"] == 0 and finished == r["agents"] and not agent_lost and r["timeouts"] == 0
+                  and r["drops"] == r["at_end"])
     return r
 
 results = [load(r) for r in results]
@@ -176,8 +190,8 @@ def median_run(rs):
 counts = sorted({r["agents"] for r in results if r["label"] == "long"})
 print("system: flockmap run, shortened paper scenario (median run of each case)")
 print(f"{'agents':>6} {'steps':>6} {'rounds':>7} {'wall_s':>8} {'steps/s':>8} {'ms/round':>9} "
-      f"{'marg_ms/rd':>10} {'drops':>5} {'timeouts':>8} {'exit':>4} {'cpu_s':>7} {'delivered':>10} "
-      f"{'cpu_us/dl':>9}")
+      f"{'marg_ms/rd':>10} {'drops':>5} {'at_end':>6} {'timeouts':>8} {'finished':>8} {'exit':>4} "
+      f"{'cpu_s':>7} {'delivered':>10} {'cpu_us/dl':>9}")
 rows = {}
 for n in counts:
     long_ = median_run([r for r in results if r["label"] == "long" and r["agents"] == n])
@@ -194,14 +208,22 @@ for n in counts:
     ms = 1e3 * long_["wall"] / long_["rounds"]
     print(f"{n:>6} {long_['steps']:>6} {long_['rounds']:>7} {long_['wall']:>8.2f} "
           f"{long_['steps'] / long_['wall']:>8.1f} {ms:>9.3f} {marg:>10.3f} {long_['drops']:>5} "
-          f"{long_['timeouts']:>8} {long_['rc']:>4} {long_['cpu']:>7.1f} {long_['delivered']:>10} "
-          f"{marg_cpu:>9.1f}")
+          f"{long_['at_end']:>6} {long_['timeouts']:>8} {long_['finished']:>8} {long_['rc']:>4} "
+          f"{long_['cpu']:>7.1f} {long_['delivered']:>10} {marg_cpu:>9.1f}")
     for r in [r for r in results if r["label"] in ("long", "short") and r["agents"] == n]:
-        if r.get("lost"):
-            print(f"       lost in a {r.get('steps', '?')}-step run: {r['lost']}")
+        if "wall" not in r:
+            print(f"       a run did not complete (exit {r['rc']}); see {r['out']}.log")
+            continue
+        verdict = "completed without a lost round" if r["clean"] else "NOT clean"
+        print(f"       {r['steps']}-step run: {verdict}; {r['finished']}/{n} agents finished, "
+              f"agents dropped {r['agent_lost'] or 'nobody'}, monitor drops {r['drops']} "
+              f"({r['at_end']} of agents that had finished and left at the end)")
 print("(ms/round: wall_seconds / rounds, start-up included; marg_ms/rd: the same from the "
       "difference of the\n full and the 1/10-length run, start-up excluded; cpu_us/dl: CPU of "
-      "every process per delivered\n sample, from the same difference; exit: flockmap run's status)")
+      "every process per delivered\n sample, from the same difference; drops: the monitor's "
+      "metrics.json; at_end: those lost at the\n last step or after it, i.e. agents that had "
+      "finished and left; finished: agents whose own stats\n say finished; exit: flockmap run's "
+      "status)")
 
 if floor:
     print()
@@ -234,7 +256,8 @@ if paper:
         print(f"full paper scenario, 7 agents: {r['steps']} steps, {r['rounds']} rounds, "
               f"{r['wall']:.1f} s wall ({r['outer_wall']:.1f} s for the whole `flockmap run`), "
               f"{1e3 * r['wall'] / r['rounds']:.3f} ms/round, {r['steps'] / r['wall']:.0f} steps/s, "
-              f"drops {r['drops']}, exit {r['rc']}")
+              f"drops {r['drops']} ({r['at_end']} at the end), {r['finished']}/7 agents finished, "
+              f"exit {r['rc']}")
     else:
         print(f"full paper scenario, 7 agents: did not complete (exit {r['rc']}); see its log")
 PY

@@ -7,7 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   catch2 libcairo2-dev
-  libfastrtps-dev fastddsgen fastdds-tools iproute2 util-linux
+  libfastrtps-dev fastddsgen fastdds-tools
+  iproute2 util-linux procps python3
 )
 
 missing=()

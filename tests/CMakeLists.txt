@@ -41,3 +41,12 @@ flockmap_add_dds_test(dds_late_subscriber late_subscriber.sh 12 $<TARGET_FILE:ma
 flockmap_add_dds_test(dds_kill_agents kill_agents.sh 13)
 flockmap_add_dds_test(dds_chaos chaos.sh 14 $<TARGET_FILE:chaos_publisher>)
 flockmap_add_dds_test(dds_process_bad_input process_bad_input.sh)
+
+# Two test hosts: network namespaces joined by a veth pair (the script makes its own sandbox,
+# so not through netns-run); peers and discovery-server profiles across them. Root only:
+# exits 77 (skipped) otherwise.
+add_test(NAME dds_two_hosts
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds/two_hosts.sh $<TARGET_FILE_DIR:flockmap>
+                 ${PROJECT_SOURCE_DIR} 21)
+set_tests_properties(dds_two_hosts PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 RESOURCE_LOCK dds
+                                              LABELS "dds;netns")

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
 
   return app::run_main(app, argc, argv, [&]() -> int {
+    app::init_logging(flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
     const app::ProcessContext c = app::make_context(so, dso);
     const auto& s = c.scenario;
     if (id < 0 || id >= s.agents.count) {

@@ -24,11 +24,13 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "flockmap/app/command.hpp"
 #include "flockmap/app/options.hpp"
 #include "flockmap/app/process.hpp"
+#include "flockmap/plot/plot_results.hpp"
 
 namespace fs = std::filesystem;
 
@@ -42,6 +44,7 @@ struct RunOptions {
   std::string out;
   std::string http;
   bool quiet = false;
+  bool no_plots = false;
 };
 
 struct Child {
@@ -328,6 +331,15 @@ int run_swarm(const RunOptions& o) {
     }
     std::cout << fmt::format("  {:.2f} s; results in {}\n", m["wall_seconds"].get<double>(), out.string());
   }
+  if (!o.no_plots) {
+    try {
+      plot::plot_results(out);
+      if (!o.quiet) std::cout << "  pictures: " << fmt::format("{}", fmt::join(plot::kResultsPictures, ", ")) << " (.png, .svg)\n";
+    } catch (const std::exception& e) {
+      std::cerr << "flockmap run: the results are written, but the pictures are not: " << e.what() << "\n";
+      return kExitIncomplete;
+    }
+  }
   return kExitOk;
 }
 
@@ -341,6 +353,7 @@ Action add_run_command(CLI::App& app) {
   run->add_option("--out", opts->out, "results folder (default: results/NAME-run-TIMESTAMP)");
   run->add_option("--http", opts->http, "serve the monitor's live view at ADDR:PORT");
   run->add_flag("--quiet", opts->quiet, "print nothing but errors");
+  run->add_flag("--no-plots", opts->no_plots, "do not draw the pictures (flockmap plot DIR draws them later)");
   return [run, opts]() -> int {
     if (!run->parsed()) return -1;
     return run_swarm(*opts);

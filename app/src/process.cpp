@@ -6,6 +6,8 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "flockmap/scenario/schedule.hpp"
 
@@ -15,6 +17,13 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int /*sig*/) { g_stop.store(true); }
 }  // namespace
+
+void init_logging(const std::string& name) {
+  // stderr: a monitor's stdout carries its progress lines to `flockmap run`.
+  auto logger = spdlog::stderr_logger_mt(name);
+  logger->set_pattern("%H:%M:%S.%e %n %l: %v");
+  spdlog::set_default_logger(logger);
+}
 
 ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso) {
   ProcessContext c{resolve_scenario(so), {}, {}, {}};
@@ -59,12 +68,12 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   j["lost_agents"] = lost;
   std::ofstream f(path);
   f << j.dump(2) << '\n';
-  if (!f) std::fprintf(stderr, "%s: cannot write %s\n", j["participant"].get<std::string>().c_str(), path.c_str());
+  if (!f) spdlog::error("cannot write {}", path);
 }
 
 int exit_status(dds::LoopResult r, const std::string& who) {
   if (r == dds::LoopResult::finished) return kExitOk;
-  std::fprintf(stderr, "%s: stopped: %s\n", who.c_str(), dds::describe(r));
+  spdlog::error("{} stopped: {}", who, dds::describe(r));
   return kExitIncomplete;
 }
 

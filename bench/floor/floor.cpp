@@ -7,7 +7,7 @@
 // scratch: this file shares no code, header or IDL with flockmap.
 //
 // usage: floor --id I --processes N [--rounds R] [--warmup W] [--bytes B] [--domain D]
-//              [--shm-segment BYTES] [--lease S]
+//              [--shm-segment BYTES] [--lease S] [--shm-data 0|1]
 // Prints one line: "floor id=I processes=N bytes=B rounds=R median_ms=... mean_ms=...
 // p90_ms=... max_ms=... cpu_s=... wall_s=... stalls=K"; exit status 0, 1 if the exchange
 // could not complete (a peer never came or stopped sending), 2 for bad arguments.
@@ -62,6 +62,7 @@ struct Options {
   int domain = 0;
   std::uint32_t shm_segment = 2'000'000;  // what flockmap picks for up to ~60 agents
   double lease = 4.0;
+  bool shm_data = false;  // see participant_qos()
   double stall_seconds = 5.0;   // a round this long counts as a stall (and is reported)
   double give_up_seconds = 120.0;  // a round this long ends the run with status 1
 };
@@ -82,6 +83,7 @@ bool parse(int argc, char** argv, Options& o) {
     else if (a == "--domain") o.domain = static_cast<int>(x);
     else if (a == "--shm-segment") o.shm_segment = static_cast<std::uint32_t>(x);
     else if (a == "--lease") o.lease = x;
+    else if (a == "--shm-data") o.shm_data = x != 0.0;
     else return false;
   }
   return o.processes >= 1 && o.id >= 0 && o.id < o.processes && o.rounds >= 1 && o.warmup >= 0 &&
@@ -124,7 +126,14 @@ fdds::DomainParticipantQos participant_qos(const Options& o) {
   builtin.initialPeersList.clear();
   builtin.metatrafficUnicastLocatorList.push_back(udp_locator("127.0.0.1", 0));
   builtin.initialPeersList.push_back(udp_locator("127.0.0.1", 0));
-  qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator("127.0.0.1", 0));
+  // Like flockmap's localhost profile, an explicit default unicast locator on UDP 127.0.0.1:
+  // Fast DDS then announces only it for user data, so samples go over UDP loopback and the
+  // shared-memory transport carries nothing. --shm-data 1 leaves the list empty: every
+  // transport announces its own locators (UDP still 127.0.0.1 only, by the whitelist) and
+  // local peers exchange samples over shared memory.
+  if (!o.shm_data) {
+    qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator("127.0.0.1", 0));
+  }
   return qos;
 }
 
@@ -285,21 +294,16 @@ int run(const Options& o) {
 
   std::vector<double> round_ms;
   round_ms.reserve(static_cast<std::size_t>(o.rounds));
+  // One round: write ours, wait for everyone else's, read them, forget them. Returns false
+  // (status 1) if a peer stopped sending.
   int stalls = 0;
-  double cpu_start = 0.0;
-  auto timed_start = Clock::now();
-  const int total = o.warmup + o.rounds;
-  for (int r = 0; status == 0 && r < total; ++r) {
-    if (r == o.warmup) {
-      cpu_start = cpu_seconds();
-      timed_start = Clock::now();
-    }
+  const auto exchange = [&](int r) {
     const auto t0 = Clock::now();
     out.round(r);
     out.payload()[0] = static_cast<double>(r);  // contents change every round, as real data do
     if (!writer->write(&out)) {
       fail("write failed");
-      break;
+      return false;
     }
     std::unique_lock<std::mutex> held(inbox.mutex);
     const auto have_all = [&] { return inbox.count[r] >= o.processes - 1; };
@@ -309,12 +313,11 @@ int run(const Options& o) {
         stalled = true;
         if (Clock::now() - t0 > std::chrono::duration<double>(o.give_up_seconds)) {
           fail("a round took longer than the give-up time: a peer stopped sending");
-          break;
+          return false;
         }
       }
     }
     stalls += stalled ? 1 : 0;
-    // Consume the round (what an algorithm would read), then forget it.
     double sum = 0.0;
     for (int j = 0; j < o.processes; ++j) {
       const auto it = inbox.samples.find({r, j});
@@ -323,7 +326,19 @@ int run(const Options& o) {
     (void)sum;
     inbox.samples.erase(inbox.samples.begin(), inbox.samples.lower_bound({r + 1, -1}));
     inbox.count.erase(r);
-    held.unlock();
+    return true;
+  };
+
+  double cpu_start = 0.0;
+  auto timed_start = Clock::now();
+  const int total = o.warmup + o.rounds;
+  for (int r = 0; status == 0 && r < total; ++r) {
+    if (r == o.warmup) {
+      cpu_start = cpu_seconds();
+      timed_start = Clock::now();
+    }
+    const auto t0 = Clock::now();
+    if (!exchange(r)) break;
     if (r >= o.warmup) {
       round_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
@@ -331,6 +346,8 @@ int run(const Options& o) {
   const double wall = std::chrono::duration<double>(Clock::now() - timed_start).count();
   const double cpu = cpu_seconds() - cpu_start;
 
+  // Figures first: what follows (peers leaving) has been seen to trip an assertion inside
+  // Fast DDS 2.9.1 (PDP.cpp:1140, check_remote_participant_liveliness) under heavy load.
   if (status == 0) {
     const double mean = std::accumulate(round_ms.begin(), round_ms.end(), 0.0) /
                         static_cast<double>(round_ms.size());
@@ -340,6 +357,9 @@ int run(const Options& o) {
                 quantile(round_ms, 0.9), quantile(round_ms, 1.0), cpu, wall, stalls);
     std::fflush(stdout);
   }
+  // A last, untimed round as a barrier: nobody leaves while a peer still waits for a timed
+  // sample.
+  if (status == 0) exchange(total);
   // Our last sample must reach everyone before we leave (they may still wait for it).
   if (writer != nullptr) writer->wait_for_acknowledgments(seconds(10.0));
   participant->delete_contained_entities();
@@ -354,7 +374,7 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, o)) {
     std::fprintf(stderr,
                  "usage: floor --id I --processes N [--rounds R] [--warmup W] [--bytes B] "
-                 "[--domain D] [--shm-segment BYTES] [--lease S]\n");
+                 "[--domain D] [--shm-segment BYTES] [--lease S] [--shm-data 0|1]\n");
     return 2;
   }
   return run(o);

@@ -6,12 +6,16 @@
 #
 # Starts DDS participants, so run it inside a private network namespace with only loopback:
 #   scripts/netns-run bench/floor/run_floor.sh [-n "7 20 50"] [-b "68 1200 3072"] [-r ROUNDS]
-#                                              [-w WARMUP] [-d FIRST_DOMAIN] [-k REPEATS]
+#                                              [-w WARMUP] [-d FIRST_DOMAIN] [-k REPEATS] [-t udp|shm]
 # -r: timed rounds per run (default: 500 for N <= 10, 300 for N <= 25, 100 above)
 # -k: runs of each case (default 1); the table shows the median over them
+# -t: how user data travel. udp (default) is flockmap's localhost profile as it is: its
+#     explicit default unicast locator on UDP 127.0.0.1 means samples go over UDP loopback
+#     and shared memory carries nothing; shm announces the shared-memory locators too, so
+#     samples between local processes go over shared memory.
 # Environment: FLOOR_BIN=path reuses a built floor program (otherwise fastddsgen and g++
 # build one in a temporary folder); FLOOR_CSV=file appends one line per case,
-# "processes,bytes,wire_bytes,rounds,median_ms,mean_ms,p90_ms,cpu_us_per_delivery,stalls".
+# "transport,processes,bytes,wire_bytes,rounds,median_ms,mean_ms,p90_ms,cpu_us_per_delivery,stalls".
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 
@@ -27,7 +31,8 @@ rounds=""
 warmup=20
 domain=40
 repeats=1
-while getopts "n:b:r:w:d:k:" opt; do
+transport=udp
+while getopts "n:b:r:w:d:k:t:" opt; do
   case $opt in
     n) counts=$OPTARG ;;
     b) sizes=$OPTARG ;;
@@ -35,9 +40,15 @@ while getopts "n:b:r:w:d:k:" opt; do
     w) warmup=$OPTARG ;;
     d) domain=$OPTARG ;;
     k) repeats=$OPTARG ;;
-    *) echo "usage: run_floor.sh [-n COUNTS] [-b SIZES] [-r ROUNDS] [-w WARMUP] [-d DOMAIN] [-k REPEATS]" >&2; exit 2 ;;
+    t) transport=$OPTARG ;;
+    *) echo "usage: run_floor.sh [-n COUNTS] [-b SIZES] [-r ROUNDS] [-w WARMUP] [-d DOMAIN] [-k REPEATS] [-t udp|shm]" >&2; exit 2 ;;
   esac
 done
+case $transport in
+  udp) shm_data=0 ;;
+  shm) shm_data=1 ;;
+  *) echo "run_floor.sh: -t must be udp or shm" >&2; exit 2 ;;
+esac
 
 work=$(mktemp -d)
 pids=()
@@ -58,6 +69,7 @@ if [ -z "$floor" ]; then
 fi
 
 fastdds shm clean >/dev/null 2>&1 || true
+echo "floor: user data over $transport"
 printf "%-9s %6s %6s %10s %10s %10s %14s %8s %6s\n" \
   processes bytes rounds median_ms mean_ms p90_ms cpu_us/deliv cpu_use stalls
 for n in $counts; do
@@ -72,7 +84,7 @@ for n in $counts; do
       pids=()
       for ((i = 0; i < n; i++)); do
         "$floor" --id "$i" --processes "$n" --rounds "$r" --warmup "$warmup" --bytes "$b" \
-          --domain "$domain" >"$run/$i.out" 2>"$run/$i.err" &
+          --domain "$domain" --shm-data "$shm_data" >"$run/$i.out" 2>"$run/$i.err" &
         pids+=($!)
       done
       failed=0
@@ -82,12 +94,13 @@ for n in $counts; do
       fastdds shm clean >/dev/null 2>&1 || true
       if [ "$failed" -ne 0 ]; then
         echo "run_floor.sh: the $n-process run with $b-byte samples failed:" >&2
-        cat "$run"/*.err >&2
+        sort -u "$run"/*.err >&2
       fi
     done
-    python3 - "$n" "$b" "$r" "${FLOOR_CSV:-}" "$work" "$repeats" <<'PY'
+    python3 - "$n" "$b" "$r" "${FLOOR_CSV:-}" "$work" "$repeats" "$transport" <<'PY'
 import glob, os, statistics, sys
 n, b, r, csv, work, repeats = int(sys.argv[1]), sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5], int(sys.argv[6])
+transport = sys.argv[7]
 runs = []
 for k in range(repeats):
     rows = []
@@ -114,7 +127,7 @@ med, mean, p90, per, use, stalls, wire = runs[len(runs) // 2]
 print(f"{n:<9} {wire:>6} {r:>6} {med:>10.3f} {mean:>10.3f} {p90:>10.3f} {per:>14.1f} {use:>7.0%} {stalls:>6}")
 if csv:
     with open(csv, "a") as f:
-        f.write(f"{n},{b},{wire},{r},{med},{mean},{p90},{per},{stalls}\n")
+        f.write(f"{transport},{n},{b},{wire},{r},{med},{mean},{p90},{per},{stalls}\n")
 PY
   done
 done

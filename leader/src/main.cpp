@@ -1,5 +1,5 @@
 // flockmap-leader: the virtual leader, as its own process over DDS.
-#include <cstdio>
+#include <spdlog/spdlog.h>
 #include <string>
 #include <vector>
 
@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
 
   return app::run_main(app, argc, argv, [&]() -> int {
+    app::init_logging("flockmap-leader");
     const app::ProcessContext c = app::make_context(so, dso);
     const auto& s = c.scenario;
     const auto& stop = app::stop_requested();
@@ -30,8 +31,7 @@ int main(int argc, char** argv) {
       informed = runner.informed();
       std::string ids;
       for (core::AgentId a : informed) ids += (ids.empty() ? "" : ",") + std::to_string(a);
-      std::fprintf(stderr, "flockmap-leader: step %lld: informed agents %s\n",
-                   static_cast<long long>(runner.step() - 1), ids.c_str());
+      spdlog::info("step {}: informed agents {}", runner.step() - 1, ids);
     };
     const auto result =
         flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats, log_informed);

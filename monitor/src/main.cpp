@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
 
   return app::run_main(app, argc, argv, [&]() -> int {
     const auto start = std::chrono::steady_clock::now();
+    app::init_logging("flockmap-monitor");
     const app::ProcessContext c = app::make_context(so, dso);
     const auto& s = c.scenario;
     const std::string dir = app::prepare_out_dir(out, s, "run");

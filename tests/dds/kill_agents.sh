@@ -26,7 +26,7 @@ for _ in $(seq 1 900); do
   sleep 0.1
 done
 for v in $victim_plain $victim_informed; do
-  pid=$(pgrep -f "flockmap-agent --id $v --" | head -n 1)
+  pid=$(pgrep -f "flockmap-agent --id $v --scenario $work/run/" | head -n 1)
   check "agent $v is running (pid $pid)" test -n "$pid"
   [[ -n $pid ]] && kill -9 "$pid"
 done

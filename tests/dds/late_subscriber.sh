@@ -21,7 +21,7 @@ check "the run got past step 600" test "$(wc -l <"$work/run/series.csv")" -gt 60
 start=$(date +%s.%N)
 "$subscriber" "$domain" 10 300 >"$work/late.out" 2>&1
 late_rc=$?
-took=$(echo "$(date +%s.%N) - $start" | bc)
+took=$(python3 -c "import sys; print(round(float(sys.argv[2]) - float(sys.argv[1]), 2))" "$start" "$(date +%s.%N)")
 cat "$work/late.out"
 check "a subscriber started late gets the latest map at once (${took} s)" test $late_rc -eq 0
 wait $run

@@ -145,8 +145,10 @@ check "flockmap sim (the reference) writes map.csv" test -s "$work/sim/map.csv"
 
 # --- one swarm run -----------------------------------------------------------------------------
 # run_swarm NAME DDS_OPTION...: monitor, leader, agents 0-3 in A; agents 4-6 in B; checks.
+# With FLOCKMAP_EXPECT=nobody (a control run) it checks instead that no process found the
+# others: every one gives up after --startup-timeout and no map is written.
 run_swarm() {
-  local name=$1
+  local name=$1 expect=${FLOCKMAP_EXPECT:-map}
   shift
   local dir=$work/$name
   mkdir -p "$dir/logs"
@@ -209,6 +211,16 @@ run_swarm() {
   echo "---- $name: ${#labels[@]} processes, ${secs} s"
   check "[$name] all ${#labels[@]} processes finished within ${run_timeout} s (${secs} s)" test -z "$stuck"
   [[ -z $stuck ]] || echo "     killed after ${run_timeout} s:$stuck"
+  if [[ $expect == nobody ]]; then
+    local found=""
+    for label in "${labels[@]}"; do [[ ${rc[$label]} -eq 1 ]] || found+=" $label=${rc[$label]}"; done
+    check "[$name] every process gave up (exit 1): nobody was discovered" test -z "$found"
+    [[ -z $found ]] || echo "     other exits:$found"
+    check "[$name] the monitor never saw the leader" grep -q 'leader was lost (or never came)' "$dir/logs/monitor.log"
+    check "[$name] no map.csv was written" test ! -e "$dir/out/map.csv"
+    echo "     veth A->B: $(($(counter "$nsA" "$vethA" tx_packets) - txA0)) packets, B->A: $(($(counter "$nsA" "$vethA" rx_packets) - rxA0))"
+    return
+  fi
   check "[$name] monitor exited 0" test "${rc[monitor]}" -eq 0
   local bad=""
   for label in "${labels[@]}"; do [[ $label == monitor || ${rc[$label]} -eq 0 ]] || bad+=" $label=${rc[$label]}"; done
@@ -262,6 +274,11 @@ check "discovery server (fastdds discovery -i 0) listening on $ipA:$port in host
 run_swarm server --profile server --server "$ipA:$port" --domain "$((domain + 1))"
 check "[server] the discovery server was still running at the end" running "$server_pid"
 kill_ns "$nsA"  # the server (fastdds runs fast-discovery-server as a child); nothing else is left
-wait "$server_pid" 2>/dev/null
+{ wait "$server_pid"; } 2>/dev/null  # (no "Killed" job message)
+
+# --- 3. control: the server profile without the server finds no one --------------------------
+# (so the server run's discovery really went through the server: no multicast, no fallback)
+startup_timeout=3 run_timeout=30 FLOCKMAP_EXPECT=nobody \
+  run_swarm server-absent --profile server --server "$ipA:$port" --domain "$((domain + 1))"
 
 finish

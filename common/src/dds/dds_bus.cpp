@@ -1,9 +1,10 @@
 #include "flockmap/dds/dds_bus.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <functional>
 #include <stdexcept>
+
+#include <spdlog/spdlog.h>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -56,6 +57,9 @@ core::AgentId agent_of(const std::string& name) {
   return static_cast<core::AgentId>(std::stol(digits));
 }
 
+// With max_blocking_time 1 s: about as long as a dead reader's lease (DdsOptions).
+constexpr int kWriteAttempts = 30;
+
 fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
@@ -66,9 +70,12 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
   q.history().depth = plan.depth;
   q.resource_limits().max_instances = plan.writer_instances;
   q.resource_limits().max_samples_per_instance = plan.depth;
-  q.resource_limits().max_samples = plan.writer_instances * plan.depth;
+  // One depth more than the instances can hold: Fast DDS checks "history full" (and then
+  // blocks up to max_blocking_time for acknowledgements, and fails) before KEEP_LAST gets to
+  // replace an instance's oldest sample. With the headroom it never blocks.
+  q.resource_limits().max_samples = (plan.writer_instances + 1) * plan.depth;
   q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
-  q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.endpoint().history_memory_policy = frtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   // A lost fragment must not stall a lock-step round for the default 3 s.
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
   q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
@@ -88,7 +95,7 @@ fdds::DataReaderQos reader_qos(const QosPlan& plan) {
   q.history().depth = plan.depth;
   q.resource_limits().max_instances = plan.reader_instances;
   q.resource_limits().max_samples_per_instance = plan.depth;
-  q.resource_limits().max_samples = plan.reader_instances * plan.depth;
+  q.resource_limits().max_samples = (plan.reader_instances + 1) * plan.depth;
   q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
   q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
@@ -259,8 +266,16 @@ void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
   const auto it = writers_.find(topic);
   if (it == writers_.end()) throw std::logic_error("this process does not write " + topic);
   Wire copy = w;
-  if (!it->second->write(&copy)) {  // Fast DDS 2.9: write(void*) returns a bool
-    std::fprintf(stderr, "%s: writing a sample on %s failed\n", own_name_.c_str(), topic.c_str());
+  // Fast DDS 2.9: write(void*) returns a bool. It fails when the writer cannot take the
+  // sample within max_blocking_time, for instance while a reader that died (kill -9) still
+  // counts as matched until its lease runs out. A lost sample would stall the lock-step
+  // swarm, so try again for a while; say so if it never goes through.
+  for (int attempt = 1; !it->second->write(&copy); ++attempt) {
+    if (attempt == 1) spdlog::warn("writing a sample on {} is blocked; retrying", topic);
+    if (attempt >= kWriteAttempts) {
+      spdlog::error("writing a sample on {} failed {} times; it is lost", topic, attempt);
+      return;
+    }
   }
 }
 
@@ -287,6 +302,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
                                 if (!from_agent(kPoseTopic, m.agent, sender)) return std::string("wrong sender");
                                 auto& last = last_pose_step_[m.agent];
                                 last = std::max(last, m.step);
+                                note_progress(m.agent, m.step, -1);
                                 return put(m);
                               });
   };
@@ -303,6 +319,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
             protocol::Iterate m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
             if (!from_agent(kConsensusTopic, m.agent, sender)) return std::string("wrong sender");
+            note_progress(m.agent, m.step, m.round);
             return put(m);
           });
       io.add_reader<wire::RoleAnnouncement>(
@@ -383,8 +400,8 @@ void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
   // Say so, but not a thousand times: the first few of each reason.
   const std::string key = topic + ": " + why;
   if (++reject_reasons_logged_[key] <= 3) {
-    std::fprintf(stderr, "%s: rejected a sample on %s: %s\n",
-                 participant_name(role_, id_).c_str(), topic.c_str(), why.c_str());
+    spdlog::warn("rejected a sample on {}: {}{}", topic, why,
+                 reject_reasons_logged_[key] == 3 ? " (further ones of this kind are only counted)" : "");
   }
 }
 
@@ -404,6 +421,27 @@ void DdsBus::on_participant_left(const std::string& name, bool dropped) {
   } else if (!finished) {
     declare_lost(a, "its DDS participant left before the end of the run");
   }
+}
+
+void DdsBus::note_progress(core::AgentId a, core::Step step, int round) {
+  auto& p = progress_[a];
+  p = std::max(p, std::make_pair(step, round));
+}
+
+std::vector<core::AgentId> DdsBus::laggards(const std::vector<core::AgentId>& among) const {
+  const std::pair<core::Step, int> never{-1, -2};
+  auto of = [&](core::AgentId a) {
+    const auto it = progress_.find(a);
+    return it == progress_.end() ? never : it->second;
+  };
+  std::vector<core::AgentId> out;
+  if (among.empty()) return out;
+  auto oldest = of(among.front());
+  for (core::AgentId a : among) oldest = std::min(oldest, of(a));
+  for (core::AgentId a : among) {
+    if (of(a) == oldest) out.push_back(a);
+  }
+  return out;
 }
 
 void DdsBus::declare_lost(core::AgentId a, const std::string& reason) {

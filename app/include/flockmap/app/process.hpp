@@ -17,6 +17,9 @@ struct ProcessContext {
   dds::Limits limits;
 };
 
+/// Logs of this process go to stderr, named `name` (for instance flockmap-agent-3).
+void init_logging(const std::string& name);
+
 /// Resolves the scenario and the DDS options. Throws scenario::ScenarioError.
 ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso);
 

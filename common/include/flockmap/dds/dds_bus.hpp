@@ -81,6 +81,11 @@ class DdsBus final : public protocol::Bus {
   /// Wakes a wait() (for instance from a signal-watching thread).
   void wake();
 
+  /// Of `among`, the agents furthest behind: whose latest sample (pose step, consensus round)
+  /// is the oldest. When a lock-step swarm stalls, everyone waits on someone; the ones that
+  /// stopped sending first are the cause, the others are waiting too. @pre lock() held.
+  std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
+
   /// Drops agent `a` from the membership (a timeout decided it). @pre lock() held.
   void declare_lost(core::AgentId a, const std::string& reason);
   /// Agents lost so far with the reason, in the order they were lost. @pre lock() held.
@@ -105,6 +110,7 @@ class DdsBus final : public protocol::Bus {
   void on_participant_left(const std::string& name, bool dropped);
   bool accept_sender(const std::string& topic, const std::string& sender, const std::string& expected);
   void note_rejected(const std::string& topic, const std::string& why);
+  void note_progress(core::AgentId a, core::Step step, int round);
   template <class Msg>
   void post(const char* topic, const Msg& m, bool self_read);
 
@@ -118,6 +124,8 @@ class DdsBus final : public protocol::Bus {
   protocol::Mailbox mailbox_;
   std::set<core::AgentId> lost_;
   std::map<core::AgentId, core::Step> last_pose_step_;
+  /// Latest (step, round) heard from each agent: a pose counts as round -1 of its step.
+  std::map<core::AgentId, std::pair<core::Step, int>> progress_;
   std::vector<std::pair<core::AgentId, std::string>> losses_;
   std::set<std::string> seen_names_;
   std::set<std::string> gone_names_;

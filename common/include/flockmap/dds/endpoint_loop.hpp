@@ -90,9 +90,12 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
         }
         const auto now = clock::now();
         if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
-          for (core::AgentId a : runner.waiting_for()) {
+          // Only the ones furthest behind: the others are most likely waiting on them, and
+          // dropping them too would take the whole swarm apart.
+          for (core::AgentId a : bus.laggards(runner.waiting_for())) {
             ++stats.timeouts;
-            bus.declare_lost(a, "sent nothing for " + std::to_string(o.peer_timeout_seconds) + " s");
+            bus.declare_lost(a, "sent nothing we waited for in " +
+                                    std::to_string(static_cast<int>(o.peer_timeout_seconds)) + " s");
           }
           if (runner.waiting_for().empty() && o.needs_leader) return LoopResult::leader_lost;
           last_progress = now;
