@@ -50,3 +50,5 @@ add_test(NAME dds_two_hosts
                  ${PROJECT_SOURCE_DIR} 21)
 set_tests_properties(dds_two_hosts PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 RESOURCE_LOCK dds
                                               LABELS "dds;netns")
+flockmap_add_dds_test(dds_stop_cleanly stop_cleanly.sh 15)
+flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)

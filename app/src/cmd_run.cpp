@@ -264,6 +264,10 @@ int run_swarm(const RunOptions& o) {
       last_print = now;
     }
     reap(children);
+    if (interrupted) {  // whatever the children did meanwhile, this is why they stop
+      failure = "interrupted";
+      break;
+    }
     bool monitor_done = false;
     for (auto& c : children) {
       if (!c.status) continue;

@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 #include "flockmap/dds/dds_bus.hpp"
 
 namespace flockmap::dds {
@@ -68,6 +70,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     }
   }
   auto last_progress = clock::now();
+  int ambiguous = 0;
   while (true) {
     bool progressed = false;
     bool done = false;
@@ -79,6 +82,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       if (o.needs_monitor && bus.role() != Role::monitor && bus.gone(Role::monitor)) {
         return LoopResult::monitor_lost;
       }
+      if (bus.members(0).empty()) return LoopResult::nobody_came;
       progressed = runner.poll();
       if (progressed && after_poll) after_poll();
       done = runner.finished();
@@ -91,11 +95,22 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
         const auto now = clock::now();
         if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
           // Only the ones furthest behind: the others are most likely waiting on them, and
-          // dropping them too would take the whole swarm apart.
-          for (core::AgentId a : bus.laggards(runner.waiting_for())) {
-            ++stats.timeouts;
-            bus.declare_lost(a, "sent nothing we waited for in " +
-                                    std::to_string(static_cast<int>(o.peer_timeout_seconds)) + " s");
+          // dropping them too would take the whole swarm apart. If everyone we wait for
+          // stopped at the same point, we cannot tell (a leader or monitor sees no consensus
+          // rounds): the agents, who can, will sort it out; give them a few more periods.
+          const auto& waiting = runner.waiting_for();
+          const auto lag = bus.laggards(waiting);
+          if (waiting.size() > 1 && lag.size() == waiting.size() && ambiguous < 3) {
+            ++ambiguous;
+            spdlog::warn("{} agents we wait for all went quiet at the same point; waiting on",
+                         waiting.size());
+          } else {
+            ambiguous = 0;
+            for (core::AgentId a : lag) {
+              ++stats.timeouts;
+              bus.declare_lost(a, "sent nothing we waited for in " +
+                                      std::to_string(static_cast<int>(o.peer_timeout_seconds)) + " s");
+            }
           }
           if (runner.waiting_for().empty() && o.needs_leader) return LoopResult::leader_lost;
           last_progress = now;
@@ -124,7 +139,7 @@ inline const char* describe(LoopResult r) {
     case LoopResult::monitor_lost:
       return "the monitor was lost (or never came)";
     case LoopResult::nobody_came:
-      return "nobody came";
+      return "no agent is left";
   }
   return "?";
 }

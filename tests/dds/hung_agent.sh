@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# An agent that hangs (SIGSTOP) while its DDS participant still counts as alive is dropped
+# by the peer timeout, only it (the others waiting on it are not), and the run completes.
+# usage (inside scripts/netns-run): hung_agent.sh BIN_DIR SOURCE_DIR DOMAIN
+source "$(dirname "$0")/lib.sh"
+bin=$1 src=$2 domain=$3
+short_scenario "$src" 1500 "$work/s.yaml" || exit 1
+
+# A lease far longer than the timeout, so that only the timeout can notice the hang.
+"$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/run" --domain "$domain" \
+  --lease 120 --timeout 5 >"$work/run.out" 2>&1 &
+run=$!
+cleanup_pids+=($run)
+for _ in $(seq 1 300); do
+  [[ -f $work/run/series.csv && $(wc -l <"$work/run/series.csv") -gt 400 ]] && break
+  sleep 0.1
+done
+informed=$(sed -n 's/.*step 0: informed agents \([0-9,]*\).*/\1/p' "$work/run/logs/leader.log" | head -n 1)
+victim=""
+for i in 0 1 2 3 4 5 6; do
+  [[ ",$informed," == *",$i,"* ]] || { victim=$i; break; }
+done
+pid=$(pgrep -f "flockmap-agent --id $victim --scenario $work/run/" | head -n 1)
+check "agent $victim is running (pid $pid)" test -n "$pid"
+kill -STOP "$pid"
+timeout 120 tail --pid=$run -f /dev/null
+wait $run
+rc=$?
+kill -9 "$pid" 2>/dev/null
+cat "$work/run.out"
+check "the run completes with exit 0" test $rc -eq 0
+((rc == 0)) || show_logs "$work/run"
+m=$work/run/metrics.json
+check "only the hung agent was dropped" test "$(json "$m" "[l['agent'] for l in m['lost_agents']]")" = "[$victim]"
+check "by the peer timeout" grep -q "sent nothing" <(json "$m" "m['lost_agents']")
+check "the monitor counted the timeout" test "$(json "$m" "m['dds_timeouts']")" -ge 1
+finish
