@@ -35,8 +35,9 @@ protocol::MeasurementReport AgentNode::sense(core::Step t) {
 }
 
 protocol::Iterate AgentNode::iterate(core::Step t, int round) const {
-  return {config_.id, t, round, static_cast<std::int32_t>(neighbour_ids_.size()),
-          config_.sensing_range, state_};
+  return {
+      config_.id, t, round, static_cast<std::int32_t>(neighbour_ids_.size()), config_.sensing_range,
+      state_};
 }
 
 void AgentNode::consensus_round(const std::vector<const protocol::Iterate*>& neighbour_iterates,

@@ -84,8 +84,8 @@ bool AgentRunner::advance() {
         }
       }
       members_ = bus_.members(t);
-      const auto expected = std::min<std::size_t>(static_cast<std::size_t>(schedule_.informed),
-                                                   members_.size());
+      const auto expected =
+          std::min<std::size_t>(static_cast<std::size_t>(schedule_.informed), members_.size());
       std::size_t count = 0;
       for (core::AgentId m : members_) count += bus_.role(m, t) ? 1 : 0;
       if (count < expected) return false;
@@ -122,7 +122,8 @@ bool AgentRunner::advance() {
       const protocol::LeaderCommand* c = nullptr;
       if (!node_.informed()) {
         // Chosen after an informed agent was lost: the leader's first command has come.
-        if (const protocol::LeaderCommand* first = bus_.leader_command(t)) node_.become_informed(*first);
+        if (const protocol::LeaderCommand* first = bus_.leader_command(t))
+          node_.become_informed(*first);
       }
       if (node_.informed()) {
         c = bus_.leader_command(t);

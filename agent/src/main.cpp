@@ -32,12 +32,15 @@ int main(int argc, char** argv) {
     const core::Grid grid = s.make_grid();
     auto truth = std::make_shared<const std::vector<double>>(grid.sample(*s.make_field()));
     const auto starts = s.start_positions();
-    auto node = agent::make_simulated_agent(s, id, starts[static_cast<std::size_t>(id)], grid, truth);
+    auto node =
+        agent::make_simulated_agent(s, id, starts[static_cast<std::size_t>(id)], grid, truth);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::agent, id, c.limits);
     agent::AgentRunner runner(*node, bus, scenario::make_schedule(s));
     flockmap::dds::LoopStats stats;
-    const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats);
+    const auto result =
+        flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats);
     app::write_stats(stats_file, bus, stats, result);
-    return app::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
+    return app::exit_status(result,
+                            flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
   });
 }

@@ -50,13 +50,14 @@ struct RunOptions {
 struct Child {
   std::string name;  // "monitor", "leader", "agent 3"
   pid_t pid = -1;
-  bool essential = false;  // the run cannot complete without it
+  bool essential = false;     // the run cannot complete without it
   std::optional<int> status;  // wait status once it has exited
 };
 
 std::string describe_status(int status) {
   if (WIFEXITED(status)) return fmt::format("exit status {}", WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
+  if (WIFSIGNALED(status))
+    return fmt::format("killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
   return "ended";
 }
 
@@ -172,7 +173,8 @@ int run_swarm(const RunOptions& o) {
   const fs::path bin = self_dir();
   for (const char* b : {"flockmap-agent", "flockmap-leader", "flockmap-monitor"}) {
     if (!fs::exists(bin / b)) {
-      throw std::runtime_error((bin / b).string() + " is missing: build or install every flockmap binary");
+      throw std::runtime_error((bin / b).string() +
+                               " is missing: build or install every flockmap binary");
     }
   }
   std::vector<std::string> common = {"--scenario", scenario_file.string()};
@@ -198,24 +200,32 @@ int run_swarm(const RunOptions& o) {
   };
   std::vector<std::string> monitor_extra = {"--out", out.string()};
   if (!o.http.empty()) monitor_extra.insert(monitor_extra.end(), {"--http", o.http});
-  children.push_back({"monitor", spawn(args({(bin / "flockmap-monitor").string()}, monitor_extra),
-                                       logs / "monitor.log", pipe_fds[1]), true, {}});
+  children.push_back({"monitor",
+                      spawn(args({(bin / "flockmap-monitor").string()}, monitor_extra),
+                            logs / "monitor.log", pipe_fds[1]),
+                      true,
+                      {}});
   close(pipe_fds[1]);
   children.push_back({"leader",
                       spawn(args({(bin / "flockmap-leader").string()},
                                  {"--stats", (logs / "leader.stats.json").string()}),
                             logs / "leader.log", -1),
-                      true, {}});
+                      true,
+                      {}});
   for (int i = 0; i < s.agents.count; ++i) {
-    children.push_back({fmt::format("agent {}", i),
-                        spawn(args({(bin / "flockmap-agent").string(), "--id", std::to_string(i)},
-                                   {"--stats", (logs / fmt::format("agent-{}.stats.json", i)).string()}),
-                              logs / fmt::format("agent-{}.log", i), -1),
-                        false, {}});
+    children.push_back(
+        {fmt::format("agent {}", i),
+         spawn(args({(bin / "flockmap-agent").string(), "--id", std::to_string(i)},
+                    {"--stats", (logs / fmt::format("agent-{}.stats.json", i)).string()}),
+               logs / fmt::format("agent-{}.log", i), -1),
+         false,
+         {}});
   }
   if (!o.quiet) {
-    std::cerr << fmt::format("flockmap run: {} agent processes, leader and monitor (profile {}, domain {}); logs in {}\n",
-                             s.agents.count, o.dds.profile, o.dds.domain, logs.string());
+    std::cerr << fmt::format(
+        "flockmap run: {} agent processes, leader and monitor (profile {}, domain {}); logs in "
+        "{}\n",
+        s.agents.count, o.dds.profile, o.dds.domain, logs.string());
     if (!o.http.empty()) std::cerr << "flockmap run: live view at http://" << o.http << "/\n";
   }
 
@@ -251,11 +261,13 @@ int run_swarm(const RunOptions& o) {
       usleep(50'000);
     }
     const auto now = std::chrono::steady_clock::now();
-    if (!o.quiet && progress.total > 0 && now - last_print > std::chrono::milliseconds(tty ? 200 : 5000)) {
-      const std::string text = fmt::format("step {}/{}  coverage {:.3f}  rmse {}  agents {}", progress.step,
-                                           progress.total, progress.coverage,
-                                           progress.rmse < 0 ? std::string("-") : fmt::format("{:.4f}", progress.rmse),
-                                           progress.members);
+    if (!o.quiet && progress.total > 0 &&
+        now - last_print > std::chrono::milliseconds(tty ? 200 : 5000)) {
+      const std::string text =
+          fmt::format("step {}/{}  coverage {:.3f}  rmse {}  agents {}", progress.step,
+                      progress.total, progress.coverage,
+                      progress.rmse < 0 ? std::string("-") : fmt::format("{:.4f}", progress.rmse),
+                      progress.members);
       if (tty) {
         std::cerr << "\r" << text << "   " << std::flush;
       } else {
@@ -315,32 +327,38 @@ int run_swarm(const RunOptions& o) {
         "flockmap run: {} agent processes ({} informed), {} steps, weights {}\n"
         "  rmse {:.4f} (centralised {:.4f}), max error {:.4f}, coverage {:.3f}\n"
         "  tracking error {:.3f} mean; flock connected {:.1f}% of steps\n",
-        s.agents.count, s.agents.informed, m["steps"].get<long long>(), m["weights"].get<std::string>(),
-        num("rmse"), num("centralized_rmse"), num("max_abs_error"), num("coverage"),
-        num("tracking_error_mean"), 100.0 * num("connected_fraction"));
+        s.agents.count, s.agents.informed, m["steps"].get<long long>(),
+        m["weights"].get<std::string>(), num("rmse"), num("centralized_rmse"), num("max_abs_error"),
+        num("coverage"), num("tracking_error_mean"), 100.0 * num("connected_fraction"));
     const auto& lost = m["lost_agents"];
     if (lost.empty()) {
       std::cout << "  no agent was lost\n";
     } else {
       for (const auto& l : lost) {
-        std::cout << fmt::format("  lost agent {} at step {}: {}\n", l["agent"].get<int>(),
-                                 l["step"].is_null() ? std::string("?") : std::to_string(l["step"].get<long long>()),
-                                 l["reason"].get<std::string>());
+        std::cout << fmt::format(
+            "  lost agent {} at step {}: {}\n", l["agent"].get<int>(),
+            l["step"].is_null() ? std::string("?") : std::to_string(l["step"].get<long long>()),
+            l["reason"].get<std::string>());
       }
       const auto& changes = m["informed_changes"];
       for (std::size_t i = 1; i < changes.size(); ++i) {
-        std::cout << fmt::format("  informed agents from step {}: {}\n", changes[i]["step"].get<long long>(),
+        std::cout << fmt::format("  informed agents from step {}: {}\n",
+                                 changes[i]["step"].get<long long>(),
                                  changes[i]["informed"].dump());
       }
     }
-    std::cout << fmt::format("  {:.2f} s; results in {}\n", m["wall_seconds"].get<double>(), out.string());
+    std::cout << fmt::format("  {:.2f} s; results in {}\n", m["wall_seconds"].get<double>(),
+                             out.string());
   }
   if (!o.no_plots) {
     try {
       plot::plot_results(out);
-      if (!o.quiet) std::cout << "  pictures: " << fmt::format("{}", fmt::join(plot::kResultsPictures, ", ")) << " (.png, .svg)\n";
+      if (!o.quiet)
+        std::cout << "  pictures: " << fmt::format("{}", fmt::join(plot::kResultsPictures, ", "))
+                  << " (.png, .svg)\n";
     } catch (const std::exception& e) {
-      std::cerr << "flockmap run: the results are written, but the pictures are not: " << e.what() << "\n";
+      std::cerr << "flockmap run: the results are written, but the pictures are not: " << e.what()
+                << "\n";
       return kExitIncomplete;
     }
   }
@@ -351,13 +369,15 @@ int run_swarm(const RunOptions& o) {
 
 Action add_run_command(CLI::App& app) {
   auto opts = std::make_shared<RunOptions>();
-  CLI::App* run = app.add_subcommand("run", "run the swarm as separate processes over DDS on this computer");
+  CLI::App* run =
+      app.add_subcommand("run", "run the swarm as separate processes over DDS on this computer");
   add_scenario_options(*run, opts->scenario);
   add_dds_options(*run, opts->dds);
   run->add_option("--out", opts->out, "results folder (default: results/NAME-run-TIMESTAMP)");
   run->add_option("--http", opts->http, "serve the monitor's live view at ADDR:PORT");
   run->add_flag("--quiet", opts->quiet, "print nothing but errors");
-  run->add_flag("--no-plots", opts->no_plots, "do not draw the pictures (flockmap plot DIR draws them later)");
+  run->add_flag("--no-plots", opts->no_plots,
+                "do not draw the pictures (flockmap plot DIR draws them later)");
   return [run, opts]() -> int {
     if (!run->parsed()) return -1;
     return run_swarm(*opts);

@@ -1,12 +1,12 @@
 #include "flockmap/app/options.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <ctime>
-#include <filesystem>
-#include <system_error>
 #include <exception>
-#include <algorithm>
+#include <filesystem>
 #include <iostream>
+#include <system_error>
 
 namespace flockmap::app {
 
@@ -33,8 +33,9 @@ scenario::Scenario resolve_scenario(const ScenarioOptions& o) {
     const char* end = o.seed.data() + o.seed.size();
     const auto [ptr, ec] = std::from_chars(o.seed.data(), end, seed);
     if (ec != std::errc() || ptr != end) {
-      throw scenario::ScenarioError("command line", "--seed",
-                                    "expected a whole number from 0 to 2^64-1, got '" + o.seed + "'");
+      throw scenario::ScenarioError(
+          "command line", "--seed",
+          "expected a whole number from 0 to 2^64-1, got '" + o.seed + "'");
     }
     ov.seed = seed;
   }
@@ -84,7 +85,8 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
   app.add_option("--startup-timeout", o.startup_timeout,
                  "seconds to wait for the whole swarm to appear")
       ->check(CLI::Range(0.1, 86400.0));
-  app.add_option("--lease", o.lease, "DDS participant lease in seconds (a dead peer is noticed after it)")
+  app.add_option("--lease", o.lease,
+                 "DDS participant lease in seconds (a dead peer is noticed after it)")
       ->check(CLI::Range(0.5, 3600.0));
 }
 
@@ -119,10 +121,11 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
 }
 
 std::vector<std::string> dds_arguments(const DdsCliOptions& o) {
-  std::vector<std::string> a = {"--profile", o.profile, "--domain", std::to_string(o.domain),
-                                "--timeout", std::to_string(o.peer_timeout),
+  std::vector<std::string> a = {"--profile",         o.profile,
+                                "--domain",          std::to_string(o.domain),
+                                "--timeout",         std::to_string(o.peer_timeout),
                                 "--startup-timeout", std::to_string(o.startup_timeout),
-                                "--lease", std::to_string(o.lease)};
+                                "--lease",           std::to_string(o.lease)};
   if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
   if (!o.server.empty()) a.insert(a.end(), {"--server", o.server});
   return a;

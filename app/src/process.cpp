@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "flockmap/scenario/schedule.hpp"
 
@@ -64,7 +64,8 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   j["duplicates"] = bus.duplicates();
   j["timeouts"] = stats.timeouts;
   nlohmann::json lost = nlohmann::json::array();
-  for (const auto& [agent, reason] : bus.losses()) lost.push_back({{"agent", agent}, {"reason", reason}});
+  for (const auto& [agent, reason] : bus.losses())
+    lost.push_back({{"agent", agent}, {"reason", reason}});
   j["lost_agents"] = lost;
   std::ofstream f(path);
   f << j.dump(2) << '\n';

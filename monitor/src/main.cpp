@@ -10,6 +10,7 @@
 
 #include "flockmap/app/process.hpp"
 #include "flockmap/dds/topics.hpp"
+#include "flockmap/monitor/live_view.hpp"
 #include "flockmap/monitor/monitor_runner.hpp"
 #include "flockmap/monitor/results.hpp"
 #include "flockmap/scenario/schedule.hpp"
@@ -98,6 +99,18 @@ int main(int argc, char** argv) {
   app::add_dds_options(app, dso);
   std::string out;
   app.add_option("--out", out, "results folder (default: results/NAME-run-TIMESTAMP)");
+  std::string http;
+  app.add_option("--http", http, "serve the live view (page, /events, /snapshot) at ADDR:PORT")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            try {
+              monitor::parse_http_endpoint(v);
+              return std::string();
+            } catch (const std::invalid_argument& e) {
+              return std::string(e.what());
+            }
+          },
+          "ADDR:PORT"));
 
   return app::run_main(app, argc, argv, [&]() -> int {
     const auto start = std::chrono::steady_clock::now();
@@ -109,11 +122,21 @@ int main(int argc, char** argv) {
     const protocol::Schedule schedule = scenario::make_schedule(s);
     const core::Grid grid = s.make_grid();
     monitor::MonitorNode node(grid, grid.sample(*s.make_field()), s.agents.comm_range);
+    std::unique_ptr<monitor::LiveView> live;  // listening before DDS starts, up until we return
+    if (!http.empty()) {
+      try {
+        live = std::make_unique<monitor::LiveView>(node, s, schedule, monitor::parse_http_endpoint(http));
+      } catch (const monitor::ListenError& e) {
+        throw scenario::ScenarioError("command line", "--http", e.what());
+      }
+    }
     monitor::ResultsWriter writer(dir, s);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::monitor, 0, c.limits);
     MapPublisher publisher(node, bus, schedule);
     Journal journal(schedule.steps, s.agents.count);
-    monitor::MonitorRunner runner(node, bus, schedule, {&writer, &publisher, &journal});
+    std::vector<monitor::StepSink*> sinks = {&writer, &publisher, &journal};
+    if (live) sinks.push_back(live.get());
+    monitor::MonitorRunner runner(node, bus, schedule, sinks);
     flockmap::dds::LoopOptions loop = c.loop;
     loop.needs_monitor = false;
     flockmap::dds::LoopStats stats;

@@ -27,7 +27,8 @@ ResultsWriter::ResultsWriter(std::filesystem::path dir, const scenario::Scenario
     : dir_(std::move(dir)) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
-  if (ec) throw std::runtime_error(dir_.string() + ": cannot create the results folder: " + ec.message());
+  if (ec)
+    throw std::runtime_error(dir_.string() + ": cannot create the results folder: " + ec.message());
   {
     std::ofstream f = open("scenario.yaml");
     f << scenario::to_yaml(scenario);
@@ -67,8 +68,8 @@ void ResultsWriter::on_step(const std::vector<protocol::Pose>& poses,
 
   buffer_.clear();
   fmt::format_to(std::back_inserter(buffer_), "{},", row.step);
-  for (double v : {row.rmse, row.coverage, row.centralized_rmse, row.tracking_error,
-                   row.mean_neighbours}) {
+  for (double v :
+       {row.rmse, row.coverage, row.centralized_rmse, row.tracking_error, row.mean_neighbours}) {
     append_number(buffer_, v);
     buffer_ += ',';
   }

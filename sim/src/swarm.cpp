@@ -28,8 +28,8 @@ InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor:
       hub_(agent_ids(s.agents.count)) {
   const std::vector<core::Vec2> starts = s.start_positions();
   for (core::AgentId id = 0; id < s.agents.count; ++id) {
-    agents_.push_back(agent::make_simulated_agent(s, id, starts[static_cast<std::size_t>(id)],
-                                                  grid_, truth_));
+    agents_.push_back(
+        agent::make_simulated_agent(s, id, starts[static_cast<std::size_t>(id)], grid_, truth_));
     agent_runners_.push_back(
         std::make_unique<agent::AgentRunner>(*agents_.back(), hub_.agent(id), schedule_));
   }
@@ -70,9 +70,9 @@ bool InProcessSwarm::run_until(core::Step steps) {
         std::swap(order[i], order[shuffle_->next_u64() % (i + 1)]);
       }
       for (std::size_t slot : order) {
-        const bool p = slot < n        ? agent_runners_[slot]->poll()
-                       : slot == n     ? leader_->poll()
-                                       : monitor_runner_->poll();
+        const bool p = slot < n    ? agent_runners_[slot]->poll()
+                       : slot == n ? leader_->poll()
+                                   : monitor_runner_->poll();
         progressed = p || progressed;
       }
     } else {

@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
   q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = 4;
-  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   std::map<std::string, DataWriter*> w;
   auto make = [&](const char* name, TopicDataType* t) {
     TypeSupport type(t);
@@ -87,9 +88,13 @@ int main(int argc, char** argv) {
     const int a = static_cast<int>(k % agents);
     const long long step = k % 50;
     {  // poses: unknown agent, NaN, negative and far steps, and a forgery of agent a
-      for (auto [agent, s, x] : std::vector<std::tuple<int, long long, double>>{
-               {agents + 7, step, 0.0}, {-1, step, 0.0}, {a, step, kNaN}, {a, -3, 0.0},
-               {a, 1'000'000'000'000LL, 0.0}, {a, step, 0.0}}) {
+      for (auto [agent, s, x] :
+           std::vector<std::tuple<int, long long, double>>{{agents + 7, step, 0.0},
+                                                           {-1, step, 0.0},
+                                                           {a, step, kNaN},
+                                                           {a, -3, 0.0},
+                                                           {a, 1'000'000'000'000LL, 0.0},
+                                                           {a, step, 0.0}}) {
         wire::Pose m;
         m.agent(agent);
         m.step(s);

@@ -12,6 +12,9 @@
 #include <cstdlib>
 #include <mutex>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -20,9 +23,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include "flockmapPubSubTypes.h"
 
@@ -97,11 +97,13 @@ int main(int argc, char** argv) {
   rq.endpoint().history_memory_policy =
       eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   DataReader* reader =
-      topic && sub ? sub->create_datareader(topic, rq, &listener, StatusMask::data_available()) : nullptr;
+      topic && sub ? sub->create_datareader(topic, rq, &listener, StatusMask::data_available())
+                   : nullptr;
   int rc = 1;
   if (reader != nullptr) {
     std::unique_lock<std::mutex> lock(listener.m);
-    if (listener.cv.wait_for(lock, std::chrono::duration<double>(timeout), [&] { return listener.got; })) {
+    if (listener.cv.wait_for(lock, std::chrono::duration<double>(timeout),
+                             [&] { return listener.got; })) {
       const auto& m = listener.map;
       std::size_t known = 0;
       for (double v : m.estimate()) known += std::isnan(v) ? 0 : 1;
@@ -109,12 +111,12 @@ int main(int argc, char** argv) {
                         m.estimate().size() == static_cast<std::size_t>(m.nx()) * m.ny() &&
                         m.confidence().size() == m.estimate().size();
       std::printf("map step=%lld steps=%lld nx=%d ny=%d known=%zu coverage=%.6f sane=%d\n",
-                  static_cast<long long>(m.step()), static_cast<long long>(m.steps()), m.nx(), m.ny(),
-                  known, m.coverage(), sane ? 1 : 0);
+                  static_cast<long long>(m.step()), static_cast<long long>(m.steps()), m.nx(),
+                  m.ny(), known, m.coverage(), sane ? 1 : 0);
       rc = sane ? 0 : 1;
     } else {
-      std::fprintf(stderr, "map_subscriber: no map with step >= %lld within %.1f s\n", listener.min_step,
-                   timeout);
+      std::fprintf(stderr, "map_subscriber: no map with step >= %lld within %.1f s\n",
+                   listener.min_step, timeout);
     }
   }
   p->delete_contained_entities();

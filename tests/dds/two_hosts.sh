@@ -26,6 +26,7 @@ for tool in ip unshare mount fastdds python3 cmp ss; do
   command -v "$tool" >/dev/null || { echo "FAIL $tool not found"; exit 1; }
 done
 bin=$(cd "$bin" && pwd) || exit 1
+here=$(cd "$(dirname "$0")" && pwd) || exit 1
 src=$(cd "$src" && pwd) || exit 1
 
 if [[ -z ${FLOCKMAP_TWO_HOSTS_SANDBOX:-} ]]; then
@@ -143,6 +144,18 @@ check "scenario: paper.yaml cut to 200 steps" grep -q '^  steps: 200' "$scenario
 "$bin/flockmap" sim --scenario "$scenario" --out "$work/sim" --quiet >"$work/sim.log" 2>&1
 check "flockmap sim (the reference) writes map.csv" test -s "$work/sim/map.csv"
 
+# capture_check AB BA: stops run_swarm's capture and checks that only A<->B unicast crossed.
+capture_check() {
+  kill -TERM "$capture_pid" 2>/dev/null
+  wait "$capture_pid"
+  local seen_ab
+  seen_ab=$(json "$capture" "f\"{m['unicast_ab']} {m['stray']}\"" 2>/dev/null)
+  json "$capture" "f\"     captured on the veth: {m['packets']} frames of $(($1 + $2)) ({m['ipv4']} IPv4, {m['udp']} UDP, {m['arp']} ARP, {m['other']} other), stray IPv4: {m['stray'] or 'none'}\"" 2>/dev/null ||
+    cat "$dir/capture.err"
+  check "[$name] every IPv4 packet on the veth was unicast between $ipA and $ipB (no multicast, nothing else)" \
+    eval '[[ $seen_ab == *" {}" && ${seen_ab%% *} -gt 0 ]]'
+}
+
 # --- one swarm run -----------------------------------------------------------------------------
 # run_swarm NAME DDS_OPTION...: monitor, leader, agents 0-3 in A; agents 4-6 in B; checks.
 # With FLOCKMAP_EXPECT=nobody (a control run) it checks instead that no process found the
@@ -168,6 +181,12 @@ run_swarm() {
   errA0=$(udp_stat "$nsA" RcvbufErrors) errB0=$(udp_stat "$nsB" RcvbufErrors)
   local bytesA0 bytesB0
   bytesA0=$(counter "$nsA" "$vethA" tx_bytes) bytesB0=$(counter "$nsB" "$vethB" tx_bytes)
+  # Everything that crosses the veth, both ways, captured at B's end.
+  local capture=$dir/capture.json capture_pid
+  ip netns exec "$nsB" python3 "$here/two_hosts_capture.py" "$vethB" "$ipA" "$ipB" "$capture" \
+    2>"$dir/capture.err" &
+  capture_pid=$!
+  for _ in $(seq 50); do [[ -e $capture.ready ]] && break; sleep 0.1; done
 
   local -a common=(--scenario "$scenario" "$@" --startup-timeout "$startup_timeout")
   local t0 i label p failed_before=$failed
@@ -218,7 +237,9 @@ run_swarm() {
     [[ -z $found ]] || echo "     other exits:$found"
     check "[$name] the monitor never saw the leader" grep -q 'leader was lost (or never came)' "$dir/logs/monitor.log"
     check "[$name] no map.csv was written" test ! -e "$dir/out/map.csv"
-    echo "     veth A->B: $(($(counter "$nsA" "$vethA" tx_packets) - txA0)) packets, B->A: $(($(counter "$nsA" "$vethA" rx_packets) - rxA0))"
+    local ab=$(($(counter "$nsA" "$vethA" tx_packets) - txA0)) ba=$(($(counter "$nsA" "$vethA" rx_packets) - rxA0))
+    echo "     veth A->B: $ab packets, B->A: $ba"
+    capture_check "$ab" "$ba"
     return
   fi
   check "[$name] monitor exited 0" test "${rc[monitor]}" -eq 0
@@ -253,6 +274,7 @@ run_swarm() {
   echo "     UDP receive-buffer drops: A $(($(udp_stat "$nsA" RcvbufErrors) - errA0)), B $(($(udp_stat "$nsB" RcvbufErrors) - errB0))"
   check "[$name] the veth carried at least $min_packets packets each way" \
     test "$ab" -ge "$min_packets" -a "$ba" -ge "$min_packets"
+  capture_check "$ab" "$ba"
 
   if ((failed > failed_before)); then
     for label in "${labels[@]}"; do

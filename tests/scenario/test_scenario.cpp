@@ -697,7 +697,8 @@ TEST_CASE("start_positions samples a connected start in the region", "[scenario]
   const double y0 = rng.uniform(-7.5, -6.0);
   CHECK(p[0] == Vec2(x0, y0));
   for (std::size_t i = 0; i < p.size(); ++i) {
-    for (std::size_t j = i + 1; j < p.size(); ++j) CHECK((p[i] - p[j]).norm() >= 0.5 * s.flocking.d);
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      CHECK((p[i] - p[j]).norm() >= 0.5 * s.flocking.d);
   }
 
   // Many seeds: every start connected and inside the region.

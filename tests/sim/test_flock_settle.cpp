@@ -49,10 +49,11 @@ TEST_CASE("7 agents from random starts settle into an alpha-lattice", "[flocking
         hi = std::max(hi, dist);
       }
     }
-    std::printf("seed %llu: neighbour distances [%.4f, %.4f] (d = %.2f), nearest pair %.4f, "
-                "components %d\n",
-                static_cast<unsigned long long>(seed), lo, hi, p.d, nearest,
-                core::connected_components(nb));
+    std::printf(
+        "seed %llu: neighbour distances [%.4f, %.4f] (d = %.2f), nearest pair %.4f, "
+        "components %d\n",
+        static_cast<unsigned long long>(seed), lo, hi, p.d, nearest,
+        core::connected_components(nb));
     CHECK(core::connected_components(nb) == 1);
     CHECK(lo >= 0.85 * p.d);
     CHECK(hi <= 1.15 * p.d);

@@ -46,11 +46,12 @@ TEST_CASE("the paper scenario end to end in one process", "[sim][paper]") {
   const fs::path dir = temp_dir("paper");
   const sim::SimOutcome out = sim::run_sim(s, dir, {});
   const auto& r = out.summary;
-  std::printf("paper: rmse %.5f centralised %.5f (ratio %.5f) max %.4f coverage %.4f tracking "
-              "%.4f connected %.4f steps %lld, %.3f s\n",
-              r.rmse, r.centralized_rmse, r.rmse / r.centralized_rmse, r.max_abs_error,
-              r.coverage, r.tracking_error_mean, r.connected_fraction,
-              static_cast<long long>(r.steps), out.wall_seconds);
+  std::printf(
+      "paper: rmse %.5f centralised %.5f (ratio %.5f) max %.4f coverage %.4f tracking "
+      "%.4f connected %.4f steps %lld, %.3f s\n",
+      r.rmse, r.centralized_rmse, r.rmse / r.centralized_rmse, r.max_abs_error, r.coverage,
+      r.tracking_error_mean, r.connected_fraction, static_cast<long long>(r.steps),
+      out.wall_seconds);
 
   CHECK(r.steps == s.total_steps());
   CHECK(r.coverage >= 0.95);
@@ -59,8 +60,8 @@ TEST_CASE("the paper scenario end to end in one process", "[sim][paper]") {
   CHECK(r.connected_fraction == 1.0);
   CHECK(r.tracking_error_mean <= 0.5);
 
-  for (const char* f : {"scenario.yaml", "map.csv", "trajectories.csv", "series.csv",
-                        "metrics.json"}) {
+  for (const char* f :
+       {"scenario.yaml", "map.csv", "trajectories.csv", "series.csv", "metrics.json"}) {
     CHECK(fs::file_size(dir / f) > 0);
   }
   // map.csv has one row per cell and the header of the foundation issue.

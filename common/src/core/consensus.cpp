@@ -67,10 +67,10 @@ namespace {
 // Per-neighbour constants of one update, in the neighbours' id order.
 struct Edge {
   const ConsensusState* state;
-  std::size_t pos;        // merge cursor
-  double metropolis;      // M_ij
-  double wd1_constant;    // c_w1 on the edge
-  double wd1_nonobserver; // V_max of the neighbour
+  std::size_t pos;         // merge cursor
+  double metropolis;       // M_ij
+  double wd1_constant;     // c_w1 on the edge
+  double wd1_nonobserver;  // V_max of the neighbour
 };
 
 constexpr CellId kEnd = std::numeric_limits<CellId>::max();

@@ -23,8 +23,8 @@ GaussianMixtureField::GaussianMixtureField(std::vector<Gaussian> terms) : terms_
     if (!(g.cov(0, 0) > 0.0) || !(det > 0.0) || g.cov(0, 1) != g.cov(1, 0)) {
       throw std::invalid_argument("covariance must be symmetric positive definite");
     }
-    compiled_.push_back({g.theta / std::sqrt(det * (2.0 * kPi) * (2.0 * kPi)), g.mean,
-                         g.cov.inverse()});
+    compiled_.push_back(
+        {g.theta / std::sqrt(det * (2.0 * kPi) * (2.0 * kPi)), g.mean, g.cov.inverse()});
   }
 }
 
@@ -63,7 +63,8 @@ double LatticeField::at(const Vec2& z) const {
   const double fx = (z.x() - x0_) / dx_;
   const double fy = (z.y() - y0_) / dy_;
   constexpr double kSlack = 1e-9;
-  if (!std::isfinite(fx) || !std::isfinite(fy) || fx < -kSlack || fy < -kSlack || fx > nx_ - 1 + kSlack || fy > ny_ - 1 + kSlack) {
+  if (!std::isfinite(fx) || !std::isfinite(fy) || fx < -kSlack || fy < -kSlack ||
+      fx > nx_ - 1 + kSlack || fy > ny_ - 1 + kSlack) {
     throw std::out_of_range("point outside the field's lattice");
   }
   const int ix = std::min(std::max(static_cast<int>(std::floor(fx)), 0), nx_ - 2);

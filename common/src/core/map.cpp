@@ -33,7 +33,8 @@ MapErrors map_errors(const std::vector<double>& estimate, const std::vector<doub
     worst = std::max(worst, std::abs(err));
     ++e.known;
   }
-  if (!estimate.empty()) e.coverage = static_cast<double>(e.known) / static_cast<double>(estimate.size());
+  if (!estimate.empty())
+    e.coverage = static_cast<double>(e.known) / static_cast<double>(estimate.size());
   if (e.known > 0) {
     e.rmse = std::sqrt(sq / e.known);
     e.max_abs_error = worst;

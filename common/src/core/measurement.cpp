@@ -4,8 +4,8 @@
 
 namespace flockmap::core {
 
-std::vector<Measurement> measure(const Grid& grid, const std::vector<double>& truth,
-                                 const Vec2& q, double r_s, double c_v, Rng& rng) {
+std::vector<Measurement> measure(const Grid& grid, const std::vector<double>& truth, const Vec2& q,
+                                 double r_s, double c_v, Rng& rng) {
   std::vector<CellId> cells;
   grid.cells_within(q, r_s, cells);
   std::vector<Measurement> out;

@@ -142,9 +142,9 @@ wire::LeaderCommand to_wire(const protocol::LeaderCommand& m) {
   return w;
 }
 
-std::string from_wire(const wire::LeaderCommand& w, const Limits& l,
-                      protocol::LeaderCommand& out) {
-  std::string why = first_failure(check_agent(w.recipient(), l, "recipient"), check_step(w.step(), l));
+std::string from_wire(const wire::LeaderCommand& w, const Limits& l, protocol::LeaderCommand& out) {
+  std::string why =
+      first_failure(check_agent(w.recipient(), l, "recipient"), check_step(w.step(), l));
   if (!why.empty()) return why;
   if (!finite(w.q()) || !finite(w.p())) return "target not finite";
   out = {w.recipient(), w.step(), vec(w.q()), vec(w.p())};

@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -18,11 +19,10 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 
+#include "flockmap/dds/topics.hpp"
 #include "flockmapPubSubTypes.h"
 #include "flockmapTypeObject.h"
-#include "flockmap/dds/topics.hpp"
 
 namespace flockmap::dds {
 
@@ -64,8 +64,8 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
-  q.durability().kind = plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                             : fdds::VOLATILE_DURABILITY_QOS;
+  q.durability().kind =
+      plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = plan.depth;
   q.resource_limits().max_instances = plan.writer_instances;
@@ -80,17 +80,19 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
   q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
   q.writer_resource_limits().reader_filters_allocation =
-      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 8, 1);
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 8,
+                                                         1);
   q.writer_resource_limits().matched_subscriber_allocation =
-      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 16, 1);
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 16,
+                                                         1);
   return q;
 }
 
 fdds::DataReaderQos reader_qos(const QosPlan& plan) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                             : fdds::VOLATILE_DURABILITY_QOS;
+  q.durability().kind =
+      plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = plan.depth;
   q.resource_limits().max_instances = plan.reader_instances;
@@ -119,7 +121,8 @@ class DdsBus::Impl {
   template <class Wire>
   class Reader final : public fdds::DataReaderListener {
    public:
-    Reader(Impl& impl, std::string topic, std::function<std::string(const Wire&, const std::string&)> accept)
+    Reader(Impl& impl, std::string topic,
+           std::function<std::string(const Wire&, const std::string&)> accept)
         : impl_(impl), topic_(std::move(topic)), accept_(std::move(accept)) {}
     void on_data_available(fdds::DataReader* reader) override {
       Wire w;
@@ -155,7 +158,8 @@ class DdsBus::Impl {
       using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
       if (info.status == S::DISCOVERED_PARTICIPANT) {
         // First come, first bound: a second participant using a taken name is an impostor.
-        if (impl_.prefix_of_name_.emplace(name, prefix).second) impl_.name_of_prefix_[prefix] = name;
+        if (impl_.prefix_of_name_.emplace(name, prefix).second)
+          impl_.name_of_prefix_[prefix] = name;
         impl_.bus_.on_participant(name, true);
       } else if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT) {
         const auto it = impl_.prefix_of_name_.find(name);
@@ -164,7 +168,7 @@ class DdsBus::Impl {
         }
       }
       ++impl_.bus_.events_;
-        impl_.bus_.changed_.notify_all();
+      impl_.bus_.changed_.notify_all();
     }
 
    private:
@@ -221,7 +225,8 @@ DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
 DdsBus::Impl::~Impl() {
   // Let what was written reach its readers before the participant goes (the last estimates
   // matter to the monitor), but never wait long for a reader that is gone.
-  for (auto& [name, w] : writers_) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  for (auto& [name, w] : writers_)
+    w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   destroy_participant(participant_);
 }
 
@@ -241,8 +246,8 @@ fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
 
 void DdsBus::Impl::add_writer(const std::string& topic_name) {
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
-  fdds::DataWriter* w = publisher_->create_datawriter(topics_.at(topic_name),
-                                                      writer_qos(plan, bus_.limits_.agents));
+  fdds::DataWriter* w =
+      publisher_->create_datawriter(topics_.at(topic_name), writer_qos(plan, bus_.limits_.agents));
   if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
   writers_[topic_name] = w;
   bus_.counters_[topic_name];  // listed (at 0) even if nothing is ever sent
@@ -253,9 +258,8 @@ void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescript
                               std::function<std::string(const Wire&, const std::string&)> accept) {
   auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(accept));
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
-  fdds::DataReader* r = subscriber_->create_datareader(description, reader_qos(plan),
-                                                       listener.get(),
-                                                       fdds::StatusMask::data_available());
+  fdds::DataReader* r = subscriber_->create_datareader(
+      description, reader_qos(plan), listener.get(), fdds::StatusMask::data_available());
   if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);
   listeners_.push_back(std::move(listener));
   bus_.counters_[topic_name];  // listed (at 0) even if nothing ever arrives
@@ -287,7 +291,8 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   Impl& io = *impl_;
 
   // Accepts a message claiming `agent` only from the participant of that agent.
-  auto from_agent = [this](const std::string& topic, core::AgentId agent, const std::string& sender) {
+  auto from_agent = [this](const std::string& topic, core::AgentId agent,
+                           const std::string& sender) {
     return accept_sender(topic, sender, participant_name(Role::agent, agent));
   };
   auto put = [this](const auto& m) -> std::string {
@@ -295,21 +300,23 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   };
 
   auto pose_reader = [&]() {
-    io.add_reader<wire::Pose>(kPoseTopic, io.topics_.at(kPoseTopic),
-                              [this, from_agent, put](const wire::Pose& w, const std::string& sender) {
-                                protocol::Pose m;
-                                if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-                                if (!from_agent(kPoseTopic, m.agent, sender)) return std::string("wrong sender");
-                                auto& last = last_pose_step_[m.agent];
-                                last = std::max(last, m.step);
-                                note_progress(m.agent, m.step, -1);
-                                return put(m);
-                              });
+    io.add_reader<wire::Pose>(
+        kPoseTopic, io.topics_.at(kPoseTopic),
+        [this, from_agent, put](const wire::Pose& w, const std::string& sender) {
+          protocol::Pose m;
+          if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+          if (!from_agent(kPoseTopic, m.agent, sender)) return std::string("wrong sender");
+          auto& last = last_pose_step_[m.agent];
+          last = std::max(last, m.step);
+          note_progress(m.agent, m.step, -1);
+          return put(m);
+        });
   };
 
   switch (role) {
     case Role::agent: {
-      for (const char* t : {kPoseTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic, kEstimateTopic}) {
+      for (const char* t :
+           {kPoseTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic, kEstimateTopic}) {
         io.add_writer(t);
       }
       pose_reader();
@@ -337,14 +344,14 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
           io.topics_.at(kLeaderTopic), "recipient = %0", {std::to_string(id)});
       if (mine == nullptr) throw std::runtime_error("could not create the leader content filter");
       io.add_reader<wire::LeaderCommand>(
-          kLeaderTopic, mine,
-          [this, put](const wire::LeaderCommand& w, const std::string& sender) {
+          kLeaderTopic, mine, [this, put](const wire::LeaderCommand& w, const std::string& sender) {
             protocol::LeaderCommand m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
             if (!accept_sender(kLeaderTopic, sender, participant_name(Role::leader))) {
               return std::string("wrong sender");
             }
-            if (m.recipient != id_) return std::string("addressed to agent ") + std::to_string(m.recipient);
+            if (m.recipient != id_)
+              return std::string("addressed to agent ") + std::to_string(m.recipient);
             return put(m);
           });
       break;
@@ -400,8 +407,9 @@ void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
   // Say so, but not a thousand times: the first few of each reason.
   const std::string key = topic + ": " + why;
   if (++reject_reasons_logged_[key] <= 3) {
-    spdlog::warn("rejected a sample on {}: {}{}", topic, why,
-                 reject_reasons_logged_[key] == 3 ? " (further ones of this kind are only counted)" : "");
+    spdlog::warn(
+        "rejected a sample on {}: {}{}", topic, why,
+        reject_reasons_logged_[key] == 3 ? " (further ones of this kind are only counted)" : "");
   }
 }
 
@@ -495,7 +503,9 @@ void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
 void DdsBus::publish(const protocol::Pose& m) { post(kPoseTopic, m, true); }
 void DdsBus::publish(const protocol::Iterate& m) { post(kConsensusTopic, m, role_ == Role::agent); }
 void DdsBus::publish(const protocol::LeaderCommand& m) { post(kLeaderTopic, m, false); }
-void DdsBus::publish(const protocol::RoleAnnouncement& m) { post(kRoleTopic, m, role_ == Role::agent); }
+void DdsBus::publish(const protocol::RoleAnnouncement& m) {
+  post(kRoleTopic, m, role_ == Role::agent);
+}
 void DdsBus::publish(const protocol::LeaderState& m) { post(kLeaderStateTopic, m, false); }
 void DdsBus::publish(const protocol::MeasurementReport& m) { post(kMeasurementTopic, m, false); }
 void DdsBus::publish(const protocol::EstimateReport& m) { post(kEstimateTopic, m, false); }

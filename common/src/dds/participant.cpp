@@ -5,12 +5,12 @@
 #include <memory>
 #include <stdexcept>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 namespace flockmap::dds {
 
@@ -124,7 +124,8 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       split_host_port(o.server, host, port);
       builtin.discovery_config.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
       frtps::RemoteServerAttributes server;
-      frtps::get_server_client_default_guidPrefix(0, server.guidPrefix);  // `fastdds discovery -i 0`
+      frtps::get_server_client_default_guidPrefix(0,
+                                                  server.guidPrefix);  // `fastdds discovery -i 0`
       server.metatrafficUnicastLocatorList.push_back(udp_locator(host, port));
       builtin.discovery_config.m_DiscoveryServers.push_back(server);
     }

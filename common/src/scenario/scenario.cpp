@@ -22,7 +22,6 @@ std::string compose_message(const std::string& source, const std::string& key,
 constexpr int kMaxStartDraws = 100;
 constexpr int kMaxPlacementAttempts = 1000;
 
-
 }  // namespace
 
 ScenarioError::ScenarioError(const std::string& source, const std::string& key,

@@ -661,7 +661,8 @@ void apply_overrides(Scenario& s, const Overrides& o) {
       const double half = 0.5 * f * (s.agents.start_x_max - s.agents.start_x_min);
       s.agents.start_x_min = cx - half;
       s.agents.start_x_max = cx + half;
-      s.agents.start_y_min = s.agents.start_y_max - f * (s.agents.start_y_max - s.agents.start_y_min);
+      s.agents.start_y_min =
+          s.agents.start_y_max - f * (s.agents.start_y_max - s.agents.start_y_min);
     }
     s.agents.count = n;
   }

@@ -13,9 +13,9 @@ namespace flockmap::agent {
 
 struct AgentConfig {
   core::AgentId id = 0;
-  int cells = 0;                ///< grid size
-  double sensing_range = 1.0;   ///< r_s of this agent
-  double comm_range = 1.0;      ///< r
+  int cells = 0;               ///< grid size
+  double sensing_range = 1.0;  ///< r_s of this agent
+  double comm_range = 1.0;     ///< r
   core::ConsensusParams consensus;
   core::TemporalMode temporal = core::TemporalMode::weighted;
   core::FlockingParams flocking;
@@ -26,7 +26,8 @@ struct AgentConfig {
 /// transport: the runner feeds it what the bus delivered, in id order.
 class AgentNode {
  public:
-  AgentNode(const AgentConfig& config, const core::Kinematics& start, std::unique_ptr<Sensor> sensor);
+  AgentNode(const AgentConfig& config, const core::Kinematics& start,
+            std::unique_ptr<Sensor> sensor);
 
   core::AgentId id() const { return config_.id; }
   const AgentConfig& config() const { return config_; }

@@ -43,8 +43,8 @@ using ConsensusState = std::vector<CellState>;
 /// What an agent knows of itself or of a neighbour when it updates.
 struct NodeView {
   AgentId id = 0;
-  int degree = 0;               ///< |N(t)|
-  double sensing_range = 1.0;   ///< r_s
+  int degree = 0;                         ///< |N(t)|
+  double sensing_range = 1.0;             ///< r_s
   const ConsensusState* state = nullptr;  ///< @pre non-null, valid during the call
 };
 

@@ -16,13 +16,13 @@ struct FlockingParams {
   double d = 1.0;        ///< lattice spacing, r / k_c
   double c1_alpha = 1.0;
   double c2_alpha = 2.0;
-  double c1_t = 1.0;  ///< navigation position gain (35)
-  double c2_t = 2.0;  ///< navigation velocity gain (35)
-  double k1 = 0.95;   ///< far-field switch, in (0.9, 1)
-  double k2 = 1.0;    ///< far-field position gain
-  double k3 = 0.5;    ///< far-field velocity gain
-  double k4 = 0.5;    ///< damping radius as a fraction of r, in (0, 1)
-  double k_dam = 0.5; ///< damping gain
+  double c1_t = 1.0;   ///< navigation position gain (35)
+  double c2_t = 2.0;   ///< navigation velocity gain (35)
+  double k1 = 0.95;    ///< far-field switch, in (0.9, 1)
+  double k2 = 1.0;     ///< far-field position gain
+  double k3 = 0.5;     ///< far-field velocity gain
+  double k4 = 0.5;     ///< damping radius as a fraction of r, in (0, 1)
+  double k_dam = 0.5;  ///< damping gain
 };
 
 struct Kinematics {

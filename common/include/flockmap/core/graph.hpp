@@ -19,7 +19,6 @@ int connected_components(const std::vector<std::vector<int>>& adjacency);
 /// The k agents closest to `target` (ties: the lower id), as ids in increasing order.
 /// `ids[i]` is the id of the agent at positions[i].
 std::vector<AgentId> select_informed(const std::vector<AgentId>& ids,
-                                     const std::vector<Vec2>& positions, const Vec2& target,
-                                     int k);
+                                     const std::vector<Vec2>& positions, const Vec2& target, int k);
 
 }  // namespace flockmap::core

@@ -22,7 +22,7 @@ inline double measurement_variance(double dist2, double c_v, double r_s) {
 
 /// Measures every cell within r_s of q (observability (4)) in increasing cell id, drawing one
 /// normal deviate per cell from rng in that order. truth[k] is F at cell k.
-std::vector<Measurement> measure(const Grid& grid, const std::vector<double>& truth,
-                                 const Vec2& q, double r_s, double c_v, Rng& rng);
+std::vector<Measurement> measure(const Grid& grid, const std::vector<double>& truth, const Vec2& q,
+                                 double r_s, double c_v, Rng& rng);
 
 }  // namespace flockmap::core

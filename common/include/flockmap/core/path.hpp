@@ -10,11 +10,11 @@ namespace flockmap::core {
 /// What the leader needs to plan its sweep (ALGORITHMS.md section 9).
 struct SweepSpec {
   double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  ///< region to cover
-  int agents = 1;              ///< n
-  double spacing = 1.0;        ///< lattice spacing d
-  double sensing_range = 1.0;  ///< smallest r_s of the flock
-  double speed = 0.1;          ///< target speed along the path
-  Step hold_steps = 0;         ///< steps the target waits at the start while the flock forms
+  int agents = 1;                                             ///< n
+  double spacing = 1.0;                                       ///< lattice spacing d
+  double sensing_range = 1.0;                                 ///< smallest r_s of the flock
+  double speed = 0.1;                                         ///< target speed along the path
+  Step hold_steps = 0;  ///< steps the target waits at the start while the flock forms
 };
 
 /// Estimated width (extent of the agents' positions) of a flock of n agents in an

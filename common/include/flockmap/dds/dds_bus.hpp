@@ -108,7 +108,8 @@ class DdsBus final : public protocol::Bus {
   // Called by Impl's listeners with the mutex held.
   void on_participant(const std::string& name, bool alive);
   void on_participant_left(const std::string& name, bool dropped);
-  bool accept_sender(const std::string& topic, const std::string& sender, const std::string& expected);
+  bool accept_sender(const std::string& topic, const std::string& sender,
+                     const std::string& expected);
   void note_rejected(const std::string& topic, const std::string& why);
   void note_progress(core::AgentId a, core::Step step, int round);
   template <class Msg>

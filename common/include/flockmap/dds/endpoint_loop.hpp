@@ -51,7 +51,8 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     const auto deadline = clock::now() + std::chrono::duration<double>(o.startup_seconds);
     while (!stop) {
       const bool agents_in = bus.agents_seen() + (bus.role() == Role::agent ? 1 : 0) >= agents;
-      const bool leader_in = !o.needs_leader || bus.role() == Role::leader || bus.seen(Role::leader);
+      const bool leader_in =
+          !o.needs_leader || bus.role() == Role::leader || bus.seen(Role::leader);
       const bool monitor_in =
           !o.needs_monitor || bus.role() == Role::monitor || bus.seen(Role::monitor);
       if (agents_in && leader_in && monitor_in) break;
@@ -109,7 +110,8 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
             for (core::AgentId a : lag) {
               ++stats.timeouts;
               bus.declare_lost(a, "sent nothing we waited for in " +
-                                      std::to_string(static_cast<int>(o.peer_timeout_seconds)) + " s");
+                                      std::to_string(static_cast<int>(o.peer_timeout_seconds)) +
+                                      " s");
             }
           }
           if (runner.waiting_for().empty() && o.needs_leader) return LoopResult::leader_lost;

@@ -29,8 +29,8 @@ struct Iterate {
   AgentId agent = 0;
   Step step = 0;
   std::int32_t round = 0;
-  std::int32_t degree = 0;      ///< |N(t)| of the sender
-  double sensing_range = 1.0;   ///< r_s of the sender (weight design 1 needs it)
+  std::int32_t degree = 0;     ///< |N(t)| of the sender
+  double sensing_range = 1.0;  ///< r_s of the sender (weight design 1 needs it)
   core::ConsensusState cells;
 };
 

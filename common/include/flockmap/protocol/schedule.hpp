@@ -7,8 +7,8 @@ namespace flockmap::protocol {
 /// When things happen in the lock-step protocol; every endpoint derives the same schedule
 /// from the scenario, so no one has to be told.
 struct Schedule {
-  core::Step steps = 1;    ///< steps 0 .. steps-1
-  int sense_every = 1;     ///< a sensing step (measure, consensus, fuse) when step % sense_every == 0
+  core::Step steps = 1;  ///< steps 0 .. steps-1
+  int sense_every = 1;   ///< a sensing step (measure, consensus, fuse) when step % sense_every == 0
   int estimate_every = 1;  ///< agents publish their fused map when step % estimate_every == 0
   int rounds = 1;          ///< consensus iterations L per sensing step
   int informed = 0;        ///< how many agents the leader informs

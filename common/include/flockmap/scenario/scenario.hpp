@@ -26,7 +26,8 @@ struct Scenario {
 
   struct FieldSpec {
     std::vector<core::Gaussian> gaussians;  ///< used when file is empty
-    std::string file;  ///< CSV lattice "x,y,value" (load_scenario resolves it against the file's folder)
+    std::string
+        file;  ///< CSV lattice "x,y,value" (load_scenario resolves it against the file's folder)
   } field;
 
   struct GridSpec {

@@ -12,8 +12,8 @@ namespace flockmap::monitor {
 class StepSink {
  public:
   virtual ~StepSink() = default;
-  virtual void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& leader,
-                       const SeriesRow& row) = 0;
+  virtual void on_step(const std::vector<protocol::Pose>& poses,
+                       const protocol::LeaderState& leader, const SeriesRow& row) = 0;
 };
 
 /// Drives a MonitorNode over a Bus: for each step, waits for every member's pose (and its

@@ -69,7 +69,8 @@ struct SimOutcome {
 /// Runs the reference swarm and writes the results folder `dir` (scenario.yaml, map.csv,
 /// trajectories.csv, series.csv, metrics.json). `progress` (may be empty) is called with each
 /// series row as the run goes.
-SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir,
-                   const std::function<void(const monitor::SeriesRow&, core::Step total)>& progress);
+SimOutcome run_sim(
+    const scenario::Scenario& s, const std::filesystem::path& dir,
+    const std::function<void(const monitor::SeriesRow&, core::Step total)>& progress);
 
 }  // namespace flockmap::sim
