@@ -7,11 +7,14 @@
 #
 # Every process here creates DDS participants, so run the whole script inside one private
 # network namespace with only loopback (it refuses to run anywhere else):
-#   scripts/netns-run bench/run_throughput.sh [-n "7 20 50"] [-s STEPS] [-k REPEATS] [-P] [-F]
+#   scripts/netns-run bench/run_throughput.sh [-n "7 20 50"] [-s STEPS] [-k REPEATS] [-l LEASE]
+#                                             [-P] [-F]
 # -n: agent counts (default "7 20 50")
 # -s: steps of the shortened scenario (default 300; scenarios/paper.yaml with this instead of
 #     `steps: until_path_end`)
-# -k: runs of each system case (default 1); the table shows the median wall time
+# -k: runs of each system case (default 1); the table shows the fastest (least disturbed by
+#     whatever else runs on the machine) and the spread
+# -l: DDS participant lease in seconds for every `flockmap run` (default: flockmap's own, 4 s)
 # -P: skip the full paper scenario; -F: skip the floor
 # Environment: FLOCKMAP_BIN_DIR (default build-bench/bin; build it first with
 #   cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DFLOCKMAP_BUILD_TESTS=OFF
@@ -38,14 +41,16 @@ steps=300
 repeats=1
 paper=1
 with_floor=1
-while getopts "n:s:k:PF" opt; do
+lease=()
+while getopts "n:s:k:l:PF" opt; do
   case $opt in
     n) counts=$OPTARG ;;
     s) steps=$OPTARG ;;
     k) repeats=$OPTARG ;;
+    l) lease=(--lease "$OPTARG") ;;
     P) paper=0 ;;
     F) with_floor=0 ;;
-    *) echo "usage: run_throughput.sh [-n COUNTS] [-s STEPS] [-k REPEATS] [-P] [-F]" >&2; exit 2 ;;
+    *) echo "usage: run_throughput.sh [-n COUNTS] [-s STEPS] [-k REPEATS] [-l LEASE] [-P] [-F]" >&2; exit 2 ;;
   esac
 done
 short_steps=$((steps / 10))
@@ -84,7 +89,7 @@ run_system() {
   local limit=$((600 + 60 * n))  # a hang ends here; a healthy 50-agent run takes minutes
   python3 - "$label" "$n" "$out" "$results" timeout --signal=TERM --kill-after=30 "$limit" \
     "$bin/flockmap" run --agents "$n" --domain "$domain" --out "$out" --timeout 120 \
-    --startup-timeout 120 --quiet "$@" <<'PY'
+    --startup-timeout 120 --quiet ${lease[@]+"${lease[@]}"} "$@" <<'PY'
 import json, resource, subprocess, sys, time
 label, n, out, results, cmd = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5:]
 t = time.monotonic()
@@ -106,7 +111,7 @@ if [ "$with_floor" = 1 ]; then
   fastddsgen -replace -d "$work/floor-gen" "$root/bench/floor/floor.idl" >/dev/null
   g++ -O2 -std=c++17 -I"$work/floor-gen" "$root/bench/floor/floor.cpp" \
     "$work/floor-gen/floor.cxx" "$work/floor-gen/floorPubSubTypes.cxx" -o "$work/floor" \
-    -lfastrtps -lfastcdr
+    -lfastrtps -lfastcdr -pthread
 fi
 
 for n in $counts; do
@@ -144,80 +149,109 @@ if os.path.exists(sys.argv[2]):
         floor[(int(n), int(b))] = {"median": float(med), "mean": float(mean), "cpu_per": float(per)}
 
 def load(r):
-    """Adds what the run left behind: metrics, rounds, deliveries."""
+    """Adds what the run left behind: metrics, rounds, deliveries, who finished."""
     m_path = os.path.join(r["out"], "metrics.json")
-    r["ok"] = r["rc"] == 0 and os.path.exists(m_path)
-    if not os.path.exists(m_path):
-        return r
-    m = json.load(open(m_path))
-    sc = yaml.safe_load(open(os.path.join(r["out"], "scenario.yaml")))
-    every = int(sc["agents"]["sense_every"])
-    steps, iters = int(m["steps"]), int(m["consensus_iterations"])
-    sensing = sum(1 for t in range(steps) if t % every == 0)
-    r.update(steps=steps, iters=iters, sensing=sensing, rounds=steps + sensing * iters,
-             wall=float(m["wall_seconds"]), drops=int(m["drops"]), timeouts=int(m["dds_timeouts"]),
-             lost=m["lost_agents"])
-    # Samples delivered to every process (its own excluded), from the monitor's metrics and
-    # every other process's stats file.
-    delivered = sum(t["received"] for t in m["dds_topics"].values())
+    sc_path = os.path.join(r["out"], "scenario.yaml")
     logs = os.path.join(r["out"], "logs")
-    for f in os.listdir(logs):
-        if f.endswith(".stats.json"):
-            delivered += sum(t["received"] for t in json.load(open(os.path.join(logs, f)))["topics"].values())
-    r["delivered"] = delivered
+    if not os.path.exists(sc_path) or not os.path.isdir(logs):
+        return r
+    sc = yaml.safe_load(open(sc_path))
+    every = int(sc["agents"]["sense_every"])
     # Whether every agent ran to its last step, and whom the agents themselves dropped (the
     # monitor's drops also count agents that left after finishing; see "at_end" below).
-    finished, agent_lost = 0, set()
-    for a in range(r["agents"]):
-        f = os.path.join(logs, f"agent-{a}.stats.json")
-        if os.path.exists(f):
-            st = json.load(open(f))
-            finished += st.get("result") == "finished"
-            agent_lost.update(x["agent"] for x in st.get("lost_agents", []))
-    r["finished"] = finished
-    r["agent_lost"] = sorted(agent_lost)
+    finished, agent_lost, agent_timeouts, delivered = 0, set(), 0, 0
+    for f in os.listdir(logs):
+        if f.endswith(".stats.json"):
+            st = json.load(open(os.path.join(logs, f)))
+            delivered += sum(t["received"] for t in st["topics"].values())
+            if f.startswith("agent-"):
+                finished += st.get("result") == "finished"
+                agent_lost.update(x["agent"] for x in st.get("lost_agents", []))
+                agent_timeouts += int(st.get("timeouts", 0))
+    r.update(finished=finished, agent_lost=sorted(agent_lost), partial=False)
+    if os.path.exists(m_path):
+        m = json.load(open(m_path))
+        steps, iters = int(m["steps"]), int(m["consensus_iterations"])
+        # The monitor's own deliveries are in its metrics, the others' in their stats files.
+        delivered += sum(t["received"] for t in m["dds_topics"].values())
+        r.update(wall=float(m["wall_seconds"]), drops=int(m["drops"]),
+                 timeouts=int(m["dds_timeouts"]), lost=m["lost_agents"])
+    elif finished == r["agents"]:
+        # Every agent finished but the monitor did not write metrics.json (it gave up at the
+        # end): time the whole `flockmap run` instead, start-up and teardown included.
+        steps, iters = int(sc["time"]["steps"]), int(sc["consensus"]["iterations"])
+        r.update(wall=r["outer_wall"], drops=len(agent_lost), timeouts=agent_timeouts, lost=[],
+                 partial=True)
+    else:
+        return r
+    sensing = sum(1 for t in range(steps) if t % every == 0)
+    r.update(steps=steps, iters=iters, sensing=sensing, rounds=steps + sensing * iters,
+             delivered=delivered)
     r["at_end"] = sum(1 for x in r["lost"] if x.get("step") is None or x["step"] >= steps - 1)
     r["clean"] = (r["rc"] == 0 and finished == r["agents"] and not agent_lost and r["timeouts"] == 0
                   and r["drops"] == r["at_end"])
     return r
 
+
 results = [load(r) for r in results]
 
-def median_run(rs):
+def last_line(r):
+    mon = os.path.join(r["out"], "logs", "monitor.log")
+    lines = [l.strip() for l in open(mon) if l.strip()] if os.path.exists(mon) else []
+    return lines[-1] if lines else "nothing"
+
+
+def steps_label(rs):
+    return "full-length" if not rs else f"of the {len(rs)} full-length"
+
+
+def best_run(rs):
     rs = sorted([r for r in rs if "wall" in r], key=lambda r: r["wall"])
-    return rs[len(rs) // 2] if rs else None
+    return rs[0] if rs else None
 
 counts = sorted({r["agents"] for r in results if r["label"] == "long"})
-print("system: flockmap run, shortened paper scenario (median run of each case)")
+print("system: flockmap run, shortened paper scenario (the fastest run of each case)")
 print(f"{'agents':>6} {'steps':>6} {'rounds':>7} {'wall_s':>8} {'steps/s':>8} {'ms/round':>9} "
       f"{'marg_ms/rd':>10} {'drops':>5} {'at_end':>6} {'timeouts':>8} {'finished':>8} {'exit':>4} "
       f"{'cpu_s':>7} {'delivered':>10} {'cpu_us/dl':>9}")
 rows = {}
 for n in counts:
-    long_ = median_run([r for r in results if r["label"] == "long" and r["agents"] == n])
-    short = median_run([r for r in results if r["label"] == "short" and r["agents"] == n])
-    if long_ is None:
-        print(f"{n:>6} {'no metrics.json: the run did not complete':>40}")
-        continue
+    longs = [r for r in results if r["label"] == "long" and r["agents"] == n]
+    long_ = best_run(longs)
+    short = best_run([r for r in results if r["label"] == "short" and r["agents"] == n])
     marg = float("nan")
     marg_cpu = float("nan")
-    if short is not None and long_["rounds"] > short["rounds"]:
-        marg = 1e3 * (long_["wall"] - short["wall"]) / (long_["rounds"] - short["rounds"])
+    if long_ is not None and short is not None and long_["rounds"] > short["rounds"]:
+        # The same clock for both: the monitor's, unless one of them has only the outer one.
+        key = "outer_wall" if long_["partial"] or short["partial"] else "wall"
+        marg = 1e3 * (long_[key] - short[key]) / (long_["rounds"] - short["rounds"])
         marg_cpu = 1e6 * (long_["cpu"] - short["cpu"]) / max(1, long_["delivered"] - short["delivered"])
-    rows[n] = (long_, marg)
-    ms = 1e3 * long_["wall"] / long_["rounds"]
-    print(f"{n:>6} {long_['steps']:>6} {long_['rounds']:>7} {long_['wall']:>8.2f} "
-          f"{long_['steps'] / long_['wall']:>8.1f} {ms:>9.3f} {marg:>10.3f} {long_['drops']:>5} "
-          f"{long_['at_end']:>6} {long_['timeouts']:>8} {long_['finished']:>8} {long_['rc']:>4} "
-          f"{long_['cpu']:>7.1f} {long_['delivered']:>10} {marg_cpu:>9.1f}")
+    if long_ is None:
+        print(f"{n:>6} {'':>6} no {steps_label(longs)} run completed")
+    else:
+        rows[n] = (long_, marg)
+        ms = 1e3 * long_["wall"] / long_["rounds"]
+        star = "*" if long_["partial"] else " "
+        print(f"{n:>5}{star} {long_['steps']:>6} {long_['rounds']:>7} {long_['wall']:>8.2f} "
+              f"{long_['steps'] / long_['wall']:>8.1f} {ms:>9.3f} {marg:>10.3f} {long_['drops']:>5} "
+              f"{long_['at_end']:>6} {long_['timeouts']:>8} {long_['finished']:>8} {long_['rc']:>4} "
+              f"{long_['cpu']:>7.1f} {long_['delivered']:>10} {marg_cpu:>9.1f}")
     for r in [r for r in results if r["label"] in ("long", "short") and r["agents"] == n]:
         if "wall" not in r:
-            print(f"       a run did not complete (exit {r['rc']}); see {r['out']}.log")
+            print(f"       a {r['label']} run did not complete (exit {r['rc']}, "
+                  f"{r['outer_wall']:.0f} s): monitor said \"{last_line(r)}\"")
             continue
         verdict = "completed without a lost round" if r["clean"] else "NOT clean"
-        print(f"       {r['steps']}-step run: {verdict}; {r['finished']}/{n} agents finished, "
+        if r["partial"]:
+            verdict = (f"every agent finished every step, but flockmap run exited {r['rc']} "
+                       f"without metrics.json (monitor: \"{last_line(r)}\"); wall = the whole "
+                       f"flockmap run")
+        print(f"       {r['steps']}-step run, {r['wall']:.2f} s: {verdict}; {r['finished']}/{n} agents finished, "
               f"agents dropped {r['agent_lost'] or 'nobody'}, monitor drops {r['drops']} "
               f"({r['at_end']} of agents that had finished and left at the end)")
+if any(r.get("partial") for r in results):
+    print("(*: the monitor wrote no metrics.json although every agent finished: wall_s is that of "
+          "the whole\n `flockmap run`, spawning and teardown included)")
 print("(ms/round: wall_seconds / rounds, start-up included; marg_ms/rd: the same from the "
       "difference of the\n full and the 1/10-length run, start-up excluded; cpu_us/dl: CPU of "
       "every process per delivered\n sample, from the same difference; drops: the monitor's "

@@ -52,3 +52,16 @@ set_tests_properties(dds_two_hosts PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 RE
                                               LABELS "dds;netns")
 flockmap_add_dds_test(dds_stop_cleanly stop_cleanly.sh 15)
 flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)
+
+# The monitor's live view: its snapshot and --http parser in-process; then the page in headless
+# Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
+# tests. live_view_browser installs chromium and chromium-driver with apt-get when they are
+# missing, outside the namespace (it needs the package mirror); live_view requires it.
+flockmap_add_test(test_live_snapshot live/test_live_snapshot.cpp flockmap::live_view)
+add_test(NAME live_view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/install_browser.sh)
+set_tests_properties(live_view_browser PROPERTIES TIMEOUT 900 FIXTURES_SETUP browser LABELS dds)
+add_test(NAME live_view
+         COMMAND ${FLOCKMAP_NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_view.sh ${FLOCKMAP_BIN}
+                 ${PROJECT_SOURCE_DIR} 21)
+set_tests_properties(live_view PROPERTIES TIMEOUT 300 RESOURCE_LOCK dds LABELS dds
+                                          FIXTURES_REQUIRED browser)

@@ -24,6 +24,7 @@
 #include <mutex>
 #include <numeric>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -357,6 +358,15 @@ int run(const Options& o) {
                 quantile(round_ms, 0.9), quantile(round_ms, 1.0), cpu, wall, stalls);
     std::fflush(stdout);
   }
+  // Leaving has been seen to deadlock inside Fast DDS 2.9.1 with 50 processes (the event
+  // thread in PDP::check_remote_participant_liveliness waiting for the PDP mutex, the main
+  // thread in ~TimedEvent waiting for the event thread): the figures are out, so a teardown
+  // that takes longer than this ends the process anyway.
+  std::thread([status] {
+    std::this_thread::sleep_for(std::chrono::seconds(60));
+    std::fprintf(stderr, "floor: leaving the domain hung for 60 s (inside Fast DDS); exiting\n");
+    std::_Exit(status);
+  }).detach();
   // A last, untimed round as a barrier: nobody leaves while a peer still waits for a timed
   // sample.
   if (status == 0) exchange(total);

@@ -64,7 +64,7 @@ if [ -z "$floor" ]; then
   mkdir -p "$work/gen"
   fastddsgen -replace -d "$work/gen" "$here/floor.idl" >/dev/null
   g++ -O2 -std=c++17 -Wall -Wextra -I"$work/gen" "$here/floor.cpp" "$work/gen/floor.cxx" \
-    "$work/gen/floorPubSubTypes.cxx" -o "$work/floor" -lfastrtps -lfastcdr
+    "$work/gen/floorPubSubTypes.cxx" -o "$work/floor" -lfastrtps -lfastcdr -pthread
   floor=$work/floor
 fi
 

@@ -24,6 +24,8 @@ bool LeaderRunner::poll() {
 bool LeaderRunner::advance() {
   if (finished()) return false;
   const core::Step t = step_;
+  gated_ = gate_ && !gate_(t);
+  if (gated_) return false;
   const std::vector<core::AgentId> members = bus_.members(t);
   std::vector<core::Vec2> positions;
   positions.reserve(members.size());

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "flockmap/app/process.hpp"
+#include "flockmap/dds/topics.hpp"
 #include "flockmap/leader/leader_runner.hpp"
 #include "flockmap/scenario/schedule.hpp"
 
@@ -23,7 +24,13 @@ int main(int argc, char** argv) {
     const auto& s = c.scenario;
     const auto& stop = app::stop_requested();
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::leader, 0, c.limits);
-    leader::LeaderRunner runner(bus, s.make_path(), scenario::make_schedule(s), s.dt);
+    const protocol::Schedule schedule = scenario::make_schedule(s);
+    leader::LeaderRunner runner(bus, s.make_path(), schedule, s.dt);
+    // The monitor publishes its map every estimate_every steps; keep the swarm within
+    // kMonitorLag steps of it, so that it never falls out of a topic's history.
+    runner.set_gate([&bus, &schedule](core::Step t) {
+      return t <= bus.monitor_step() + flockmap::dds::kMonitorLag - schedule.estimate_every;
+    });
     flockmap::dds::LoopStats stats;
     std::vector<core::AgentId> informed;
     auto log_informed = [&] {

@@ -125,7 +125,8 @@ int main(int argc, char** argv) {
     std::unique_ptr<monitor::LiveView> live;  // listening before DDS starts, up until we return
     if (!http.empty()) {
       try {
-        live = std::make_unique<monitor::LiveView>(node, s, schedule, monitor::parse_http_endpoint(http));
+        live = std::make_unique<monitor::LiveView>(node, s, schedule,
+                                                   monitor::parse_http_endpoint(http));
       } catch (const monitor::ListenError& e) {
         throw scenario::ScenarioError("command line", "--http", e.what());
       }

@@ -25,7 +25,9 @@ took=$(python3 -c "import sys; print(round(float(sys.argv[2]) - float(sys.argv[1
 cat "$work/late.out"
 check "a subscriber started late gets the latest map at once (${took} s)" test $late_rc -eq 0
 wait $run
-check "the run completes" test $? -eq 0
+rc=$?
+check "the run completes" test $rc -eq 0
+((rc == 0)) || show_logs "$work/run"
 wait $early
 early_rc=$?
 cat "$work/early.out"

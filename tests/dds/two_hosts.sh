@@ -3,16 +3,21 @@
 # by a veth pair, nothing else (loopback in each, no default route, no link to this
 # computer's interfaces). Host A runs the monitor, the leader and agents 0-3, host B agents
 # 4-6, first with `--profile peers`, then with `--profile server` and a Fast DDS discovery
-# server in A. Each run must finish, lose no one, write the map of `flockmap sim` byte for
-# byte, and really talk over the veth (packet counters, no shared memory mapped).
+# server in A, then (a control) with `--profile server` and no server. Each run must finish,
+# lose no one, write the map of `flockmap sim` byte for byte, and really talk over the veth:
+# veth packet counters, no process maps shared memory, and a capture on the veth
+# (two_hosts_capture.py) sees nothing but unicast between the two addresses (no multicast,
+# no IGMP joins). The control must find no one (discovery goes through the server only).
 #
 # usage: two_hosts.sh BIN_DIR SOURCE_DIR [DOMAIN]   (DOMAIN for peers, DOMAIN+1 for server)
 # Needs root (ip netns); exits 77 (skipped) otherwise. FLOCKMAP_KEEP_TEST_DIR=1 keeps the logs.
 #
 # Safety: the script re-runs itself inside a private network namespace (only loopback) and a
-# private mount namespace (private /dev/shm, private /run/netns mounts), creates the two hosts
+# private mount namespace (private /dev/shm and /run/netns), creates the two hosts
 # from there, starts every DDS process with `ip netns exec A|B`, and on exit kills what is
-# left in A and B and deletes them.
+# left in A and B and deletes them. Should the script itself be SIGKILLed, what it started
+# still ends by itself: DDS processes by their own timeouts, the discovery server and the
+# capture by a time limit.
 set -u
 bin=${1:?usage: two_hosts.sh BIN_DIR SOURCE_DIR [DOMAIN]}
 src=${2:?usage: two_hosts.sh BIN_DIR SOURCE_DIR [DOMAIN]}
@@ -33,7 +38,11 @@ if [[ -z ${FLOCKMAP_TWO_HOSTS_SANDBOX:-} ]]; then
   export FLOCKMAP_TWO_HOSTS_SANDBOX=1
   exec unshare --net --mount --propagation private -- bash "$0" "$bin" "$src" "$domain"
 fi
+# Private /dev/shm, and a private /run/netns: the namespaces' names exist only in here and
+# vanish with this mount namespace, even if this script is SIGKILLed.
 mount -t tmpfs -o mode=1777,size=50% flockmap-shm /dev/shm || { echo "FAIL private /dev/shm"; exit 1; }
+mkdir -p /run/netns && mount -t tmpfs -o mode=755,size=1m flockmap-netns /run/netns ||
+  { echo "FAIL private /run/netns"; exit 1; }
 
 nsA=flockmap-a-$$ nsB=flockmap-b-$$
 vethA=fm-a vethB=fm-b  # the veth's two ends (names are per namespace)
@@ -42,7 +51,8 @@ port=11811
 run_timeout=60      # seconds one swarm run may take before it is killed
 startup_timeout=30  # --startup-timeout of every process
 min_packets=1000    # each direction of the veth, per run
-work=$(mktemp -d /tmp/flockmap-two-hosts.XXXXXX)
+# The work folder in the private /dev/shm (gone with the sandbox), or kept in /tmp on request.
+work=$(mktemp -d "$([[ -n ${FLOCKMAP_KEEP_TEST_DIR:-} ]] && echo /tmp || echo /dev/shm)/flockmap-two-hosts.XXXXXX")
 passed=0 failed=0
 t_begin=$(date +%s.%N)
 
@@ -95,7 +105,7 @@ setup_hosts() {
   ip netns add "$nsA" && ip netns add "$nsB" || return 1
   # Created inside A with its peer end moved straight into B: never in any other namespace.
   ip -n "$nsA" link add "$vethA" type veth peer name "$vethB" netns "$nsB" || return 1
-  local ns dev
+  local ns
   for ns in "$nsA" "$nsB"; do
     # IPv4 only, so the veth counters count our traffic and nothing else.
     ip netns exec "$ns" sh -c 'for f in /proc/sys/net/ipv6/conf/*/disable_ipv6; do echo 1 > "$f"; done' 2>/dev/null
@@ -184,7 +194,7 @@ run_swarm() {
   # Everything that crosses the veth, both ways, captured at B's end.
   local capture=$dir/capture.json capture_pid
   ip netns exec "$nsB" python3 "$here/two_hosts_capture.py" "$vethB" "$ipA" "$ipB" "$capture" \
-    2>"$dir/capture.err" &
+    $((run_timeout + 60)) 2>"$dir/capture.err" &
   capture_pid=$!
   for _ in $(seq 50); do [[ -e $capture.ready ]] && break; sleep 0.1; done
 
@@ -210,8 +220,9 @@ run_swarm() {
       [[ ${ns_of[$label]} == "$nsA" ]] && want=$netA || want=$netB
       got=$(readlink "/proc/$p/ns/net" 2>/dev/null) || continue  # it just exited
       [[ $got == "$want" ]] || wrongns[$label]="$got"
-      if grep -q ' /dev/shm/' "/proc/$p/maps" 2>/dev/null ||
-        ls -l "/proc/$p/fd" 2>/dev/null | grep -q -- '-> /dev/shm/'; then
+      # (any file in /dev/shm but our own work folder, which may live there)
+      if { grep ' /dev/shm/' "/proc/$p/maps"; ls -l "/proc/$p/fd" | grep -o -- '-> /dev/shm/.*'; } 2>/dev/null |
+        grep -v -F -- "$work/" | grep -q /dev/shm/; then
         shm[$label]=1
       fi
     done
@@ -288,15 +299,19 @@ run_swarm() {
 run_swarm peers --profile peers --peers "$ipA,$ipB" --domain "$domain"
 
 # --- 2. server: a Fast DDS discovery server in host A -----------------------------------------
-ip netns exec "$nsA" fastdds discovery -i 0 -l "$ipA" -p "$port" >"$work/discovery.log" 2>&1 &
+# (timeout signals its whole process group: fastdds runs fast-discovery-server as a child)
+ip netns exec "$nsA" timeout -k 5 240 fastdds discovery -i 0 -l "$ipA" -p "$port" \
+  >"$work/discovery.log" 2>&1 &
 server_pid=$!
+disown "$server_pid"  # killed below: no "Killed" job notice
 listening() { [[ -n $(ip netns exec "$nsA" ss -Hlun "sport = :$port") ]]; }
 for _ in $(seq 100); do listening && break; sleep 0.1; done
-check "discovery server (fastdds discovery -i 0) listening on $ipA:$port in host A" listening
+check "discovery server (fastdds discovery -i 0) listening on $ipA:$port in host A" listening ||
+  cat "$work/discovery.log"
 run_swarm server --profile server --server "$ipA:$port" --domain "$((domain + 1))"
 check "[server] the discovery server was still running at the end" running "$server_pid"
 kill_ns "$nsA"  # the server (fastdds runs fast-discovery-server as a child); nothing else is left
-{ wait "$server_pid"; } 2>/dev/null  # (no "Killed" job message)
+for _ in $(seq 50); do running "$server_pid" || break; sleep 0.1; done
 
 # --- 3. control: the server profile without the server finds no one --------------------------
 # (so the server run's discovery really went through the server: no multicast, no fallback)

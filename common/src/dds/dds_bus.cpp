@@ -360,6 +360,16 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       io.add_writer(kLeaderTopic);
       io.add_writer(kLeaderStateTopic);
       pose_reader();
+      // The monitor's progress, to pace the swarm (see LeaderRunner::set_gate).
+      io.add_reader<wire::GlobalMap>(
+          kMapTopic, io.topics_.at(kMapTopic), [this](const wire::GlobalMap& w, const std::string& sender) {
+            if (!accept_sender(kMapTopic, sender, participant_name(Role::monitor))) {
+              return std::string("wrong sender");
+            }
+            if (w.step() < 0 || w.step() >= limits_.steps) return std::string("step out of range");
+            monitor_step_ = std::max(monitor_step_, static_cast<core::Step>(w.step()));
+            return std::string();
+          });
       break;
     case Role::monitor:
     case Role::tool:

@@ -123,6 +123,10 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       std::uint32_t port = 0;
       split_host_port(o.server, host, port);
       builtin.discovery_config.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
+      // Our own metatraffic unicast locator, as for peers: with both metatraffic lists empty
+      // Fast DDS adds its defaults, which include multicast 239.255.0.1 (the client would join
+      // that group on every interface and listen on the SPDP multicast port).
+      builtin.metatrafficUnicastLocatorList.push_back(udp_locator("0.0.0.0", 0));
       frtps::RemoteServerAttributes server;
       frtps::get_server_client_default_guidPrefix(0,
                                                   server.guidPrefix);  // `fastdds discovery -i 0`

@@ -96,6 +96,10 @@ class DdsBus final : public protocol::Bus {
   /// Agents whose participants have been discovered. @pre lock() held.
   int agents_seen() const;
 
+  /// The latest step of the monitor's published map (-1: none yet). Leader only.
+  /// @pre lock() held.
+  core::Step monitor_step() const { return monitor_step_; }
+
   const std::map<std::string, TopicCounters>& counters() const { return counters_; }
   std::uint64_t duplicates() const { return mailbox_.duplicates(); }
   Role role() const { return role_; }
@@ -122,6 +126,7 @@ class DdsBus final : public protocol::Bus {
   std::condition_variable changed_;
   bool woken_ = false;
   std::uint64_t events_ = 0;
+  core::Step monitor_step_ = -1;
   protocol::Mailbox mailbox_;
   std::set<core::AgentId> lost_;
   std::map<core::AgentId, core::Step> last_pose_step_;

@@ -72,6 +72,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
   }
   auto last_progress = clock::now();
   int ambiguous = 0;
+  int silent_periods = 0;
   while (true) {
     bool progressed = false;
     bool done = false;
@@ -114,7 +115,13 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
                                       " s");
             }
           }
-          if (runner.waiting_for().empty() && o.needs_leader) return LoopResult::leader_lost;
+          // Waiting for no agent: for the leader (an agent or the monitor), or for the monitor
+          // to catch up (the leader). Neither has left (that is checked above); give a slow
+          // one a few periods, a silent one no more.
+          if (waiting.empty() && ++silent_periods > 3) {
+            return bus.role() == Role::leader ? LoopResult::monitor_lost : LoopResult::leader_lost;
+          }
+          if (!waiting.empty()) silent_periods = 0;
           last_progress = now;
         }
       }

@@ -16,6 +16,10 @@ inline constexpr const char* kMeasurementTopic = "flockmap/measurement";
 inline constexpr const char* kEstimateTopic = "flockmap/estimate";
 inline constexpr const char* kMapTopic = "flockmap/map";
 
+/// How many steps the leader lets the swarm run ahead of the monitor's last published map
+/// (the monitor takes no part in the lock-step, and a history it falls out of is lost to it).
+inline constexpr int kMonitorLag = 40;
+
 /// Every topic is RELIABLE and KEEP_LAST; this is what differs.
 struct QosPlan {
   int depth = 1;             ///< samples kept per instance (writer and reader)
@@ -31,7 +35,9 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
   const int instances = 2 * l.agents + 32;
   QosPlan p;
   p.reader_instances = instances;
-  if (topic == kPoseTopic || topic == kRoleTopic) {
+  if (topic == kPoseTopic) {
+    p.depth = kMonitorLag + 24;  // the monitor may be that far behind
+  } else if (topic == kRoleTopic) {
     p.depth = 8;
   } else if (topic == kConsensusTopic) {
     p.depth = 2 * l.rounds + 8;
@@ -39,7 +45,7 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
     p.depth = 8;
     p.writer_instances = l.agents;
   } else if (topic == kLeaderStateTopic) {
-    p.depth = 64;
+    p.depth = kMonitorLag + 24;
     p.reader_instances = 1;
   } else if (topic == kMeasurementTopic || topic == kEstimateTopic) {
     p.depth = 16;

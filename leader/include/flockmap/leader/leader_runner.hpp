@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "flockmap/core/path.hpp"
@@ -16,6 +17,13 @@ class LeaderRunner {
   /// @pre bus outlives the runner.
   LeaderRunner(protocol::Bus& bus, core::SweepPath path, const protocol::Schedule& schedule,
                double dt);
+
+  /// May the leader start step t? (Default: always.) A process paces the swarm to its
+  /// monitor with this: informed agents wait for the leader's command every step, and the
+  /// others wait for them, so the whole swarm keeps within a window of the monitor.
+  void set_gate(std::function<bool(core::Step)> may_start) { gate_ = std::move(may_start); }
+  /// Whether the last poll() stopped at the gate.
+  bool gated() const { return gated_; }
 
   bool poll();
   bool finished() const { return step_ >= schedule_.steps; }
@@ -38,6 +46,8 @@ class LeaderRunner {
   std::vector<core::AgentId> informed_;
   int replacements_ = 0;
   std::vector<core::AgentId> waiting_for_;
+  std::function<bool(core::Step)> gate_;
+  bool gated_ = false;
 };
 
 }  // namespace flockmap::leader
