@@ -21,5 +21,5 @@ add_executable(flockmap
   src/cmd_sim.cpp
   src/flockmap_main.cpp
 )
-target_link_libraries(flockmap PRIVATE flockmap::cli flockmap::process flockmap::sim flockmap::plot fmt::fmt flockmap::warnings)
+target_link_libraries(flockmap PRIVATE flockmap::cli flockmap::process flockmap::live_view flockmap::sim flockmap::plot fmt::fmt flockmap::warnings)
 install(TARGETS flockmap RUNTIME DESTINATION bin)

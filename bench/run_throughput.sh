@@ -159,16 +159,20 @@ def load(r):
     every = int(sc["agents"]["sense_every"])
     # Whether every agent ran to its last step, and whom the agents themselves dropped (the
     # monitor's drops also count agents that left after finishing; see "at_end" below).
-    finished, agent_lost, agent_timeouts, delivered = 0, set(), 0, 0
+    finished, agent_lost, agent_timeouts, delivered, poses, others = 0, set(), 0, 0, set(), []
     for f in os.listdir(logs):
         if f.endswith(".stats.json"):
             st = json.load(open(os.path.join(logs, f)))
             delivered += sum(t["received"] for t in st["topics"].values())
             if f.startswith("agent-"):
                 finished += st.get("result") == "finished"
+                if st.get("result") != "finished":
+                    others.append(f"{f.split('.')[0]}: {st.get('result')} after "
+                                  f"{st['topics'].get('flockmap/pose', {}).get('sent', 0)} steps")
+                poses.add(st["topics"].get("flockmap/pose", {}).get("sent", 0))  # one a step
                 agent_lost.update(x["agent"] for x in st.get("lost_agents", []))
                 agent_timeouts += int(st.get("timeouts", 0))
-    r.update(finished=finished, agent_lost=sorted(agent_lost), partial=False)
+    r.update(finished=finished, agent_lost=sorted(agent_lost), partial=False, others=others)
     if os.path.exists(m_path):
         m = json.load(open(m_path))
         steps, iters = int(m["steps"]), int(m["consensus_iterations"])
@@ -176,10 +180,10 @@ def load(r):
         delivered += sum(t["received"] for t in m["dds_topics"].values())
         r.update(wall=float(m["wall_seconds"]), drops=int(m["drops"]),
                  timeouts=int(m["dds_timeouts"]), lost=m["lost_agents"])
-    elif finished == r["agents"]:
+    elif finished == r["agents"] and len(poses) == 1:
         # Every agent finished but the monitor did not write metrics.json (it gave up at the
         # end): time the whole `flockmap run` instead, start-up and teardown included.
-        steps, iters = int(sc["time"]["steps"]), int(sc["consensus"]["iterations"])
+        steps, iters = poses.pop(), int(sc["consensus"]["iterations"])
         r.update(wall=r["outer_wall"], drops=len(agent_lost), timeouts=agent_timeouts, lost=[],
                  partial=True)
     else:
@@ -188,7 +192,8 @@ def load(r):
     r.update(steps=steps, iters=iters, sensing=sensing, rounds=steps + sensing * iters,
              delivered=delivered)
     r["at_end"] = sum(1 for x in r["lost"] if x.get("step") is None or x["step"] >= steps - 1)
-    r["clean"] = (r["rc"] == 0 and finished == r["agents"] and not agent_lost and r["timeouts"] == 0
+    # No lost round: nobody was dropped by anyone before the end, nothing timed out.
+    r["clean"] = (r["rc"] == 0 and not agent_lost and r["timeouts"] == 0
                   and r["drops"] == r["at_end"])
     return r
 
@@ -248,7 +253,8 @@ for n in counts:
                        f"flockmap run")
         print(f"       {r['steps']}-step run, {r['wall']:.2f} s: {verdict}; {r['finished']}/{n} agents finished, "
               f"agents dropped {r['agent_lost'] or 'nobody'}, monitor drops {r['drops']} "
-              f"({r['at_end']} of agents that had finished and left at the end)")
+              f"({r['at_end']} of agents that had finished and left at the end)"
+              + (f"; not finished: {', '.join(r['others'])}" if r["others"] else ""))
 if any(r.get("partial") for r in results):
     print("(*: the monitor wrote no metrics.json although every agent finished: wall_s is that of "
           "the whole\n `flockmap run`, spawning and teardown included)")
@@ -286,7 +292,13 @@ paper = [r for r in results if r["label"] == "paper"]
 if paper:
     r = paper[0]
     print()
-    if "wall" in r:
+    if r.get("partial"):
+        print(f"full paper scenario, 7 agents: every agent finished its {r['steps']} steps "
+              f"({r['rounds']} rounds) but flockmap run exited {r['rc']} without metrics.json "
+              f"(monitor: \"{last_line(r)}\", after {sum(1 for _ in open(os.path.join(r['out'], 'series.csv'))) - 1} "
+              f"steps); whole run {r['outer_wall']:.1f} s, {1e3 * r['outer_wall'] / r['rounds']:.3f} "
+              f"ms/round")
+    elif "wall" in r:
         print(f"full paper scenario, 7 agents: {r['steps']} steps, {r['rounds']} rounds, "
               f"{r['wall']:.1f} s wall ({r['outer_wall']:.1f} s for the whole `flockmap run`), "
               f"{1e3 * r['wall'] / r['rounds']:.3f} ms/round, {r['steps'] / r['wall']:.0f} steps/s, "

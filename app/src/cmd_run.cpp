@@ -30,6 +30,7 @@
 #include "flockmap/app/command.hpp"
 #include "flockmap/app/options.hpp"
 #include "flockmap/app/process.hpp"
+#include "flockmap/monitor/live_view.hpp"
 #include "flockmap/plot/plot_results.hpp"
 
 namespace fs = std::filesystem;
@@ -159,6 +160,13 @@ int run_swarm(const RunOptions& o) {
   const scenario::Scenario s = resolve_scenario(o.scenario);
   const dds::DdsOptions dds_options = to_dds_options(o.dds, s);  // validates the DDS options
   (void)dds_options;
+  if (!o.http.empty()) {
+    try {
+      monitor::parse_http_endpoint(o.http);
+    } catch (const std::invalid_argument& e) {
+      throw scenario::ScenarioError("command line", "--http", e.what());
+    }
+  }
   const fs::path out = prepare_out_dir(o.out, s, "run");
   const fs::path logs = out / "logs";
   fs::create_directories(logs);
@@ -233,6 +241,7 @@ int run_swarm(const RunOptions& o) {
   Progress progress;
   std::string pending;
   std::string failure;
+  bool bad_input = false;
   std::map<std::string, std::string> agent_exits;
   auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
   bool monitor_open = true;
@@ -286,7 +295,12 @@ int run_swarm(const RunOptions& o) {
       const bool ok = WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == 0;
       if (c.name == "monitor") {
         monitor_done = true;
-        if (!ok) failure = "the monitor was lost (" + describe_status(*c.status) + ")";
+        if (WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput) {
+          bad_input = true;  // for instance --http could not listen; monitor.log says why
+          failure = "the monitor rejected its input";
+        } else if (!ok) {
+          failure = "the monitor was lost (" + describe_status(*c.status) + ")";
+        }
       } else if (c.essential && !ok) {
         failure = "the leader was lost (" + describe_status(*c.status) + ")";
       } else if (!c.essential && !ok && agent_exits.count(c.name) == 0) {
@@ -311,6 +325,13 @@ int run_swarm(const RunOptions& o) {
   if (!failure.empty()) {
     std::cerr << "flockmap run: stopped: " << failure << "; every process was stopped. Logs in "
               << logs.string() << "\n";
+    if (bad_input) {
+      std::ifstream log(logs / "monitor.log");
+      for (std::string line; std::getline(log, line);) {
+        if (line.find("bad input") != std::string::npos) std::cerr << line << "\n";
+      }
+      return kExitBadInput;
+    }
     return kExitIncomplete;
   }
   std::ifstream mf(out / "metrics.json");

@@ -93,7 +93,12 @@ for n in $counts; do
       domain=$((domain + 1))
       fastdds shm clean >/dev/null 2>&1 || true
       if [ "$failed" -ne 0 ]; then
-        echo "run_floor.sh: the $n-process run with $b-byte samples failed:" >&2
+        if [ "$(cat "$run"/*.out | grep -c '^floor ')" -eq "$n" ]; then
+          echo "run_floor.sh: note: in the $n-process run with $b-byte samples a process failed" \
+            "while leaving, after every process had its figures (kept):" >&2
+        else
+          echo "run_floor.sh: the $n-process run with $b-byte samples failed:" >&2
+        fi
         sort -u "$run"/*.err >&2
       fi
     done

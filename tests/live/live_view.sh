@@ -32,8 +32,8 @@ print(eval(sys.argv[2]))
 EOF
 }
 
-# The browser first, niced: starting Chromium is the heaviest moment, and a monitor starved of
-# the processor for long falls behind the swarm and drops out (the agents do not wait for it).
+# The browser first, and niced: starting Chromium is the heaviest moment, and on 2 cores it
+# would otherwise take the processor from the swarm (and its monitor) it is there to watch.
 # browser.py waits for the live view, opens it once the swarm runs, and reads the page at two
 # moments 4 s apart once it is past the start hold (step 400).
 mkdir -p "$work/browser"
