@@ -113,7 +113,9 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       builtin.metatrafficUnicastLocatorList.push_back(udp_locator("127.0.0.1", 0));
       builtin.initialPeersList.push_back(udp_locator("127.0.0.1", 0));
       builtin.discovery_config.initial_announcements.count = 5;
-      qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator("127.0.0.1", 0));
+      // No default unicast locator of our own: with the list empty, user data goes over
+      // shared memory between processes of this computer (and UDP on 127.0.0.1 otherwise);
+      // a UDP locator here would send everything over UDP loopback.
     } else if (o.profile == "peers") {
       builtin.metatrafficUnicastLocatorList.push_back(udp_locator("0.0.0.0", 0));
       for (const auto& host : o.peers) builtin.initialPeersList.push_back(udp_locator(host, 0));
