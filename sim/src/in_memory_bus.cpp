@@ -12,36 +12,36 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
 
   void publish(const protocol::Pose& m) override {
     ++hub_.counts_.pose;
-    hub_.deliver([this, m] { hub_.shared_.put(m); });
+    hub_.deliver(hub_.shared_, m);
   }
   void publish(const protocol::Iterate& m) override {
     ++hub_.counts_.iterate;
     hub_.counts_.iterate_cells += m.cells.size();
-    hub_.deliver([this, m] { hub_.shared_.put(m); });
+    hub_.deliver(hub_.shared_, m);
   }
   void publish(const protocol::LeaderCommand& m) override {
     ++hub_.counts_.leader_command;
     const auto it = hub_.commands_.find(m.recipient);
     if (it != hub_.commands_.end()) {
       protocol::Mailbox* box = &it->second;
-      hub_.deliver([box, m] { box->put(m); });
+      hub_.deliver(*box, m);
     }
   }
   void publish(const protocol::RoleAnnouncement& m) override {
     ++hub_.counts_.role;
-    hub_.deliver([this, m] { hub_.shared_.put(m); });
+    hub_.deliver(hub_.shared_, m);
   }
   void publish(const protocol::LeaderState& m) override {
     ++hub_.counts_.leader_state;
-    hub_.deliver([this, m] { hub_.shared_.put(m); });
+    hub_.deliver(hub_.shared_, m);
   }
   void publish(const protocol::MeasurementReport& m) override {
     ++hub_.counts_.measurement;
-    hub_.deliver([this, m] { hub_.shared_.put(m); });
+    hub_.deliver(hub_.shared_, m);
   }
   void publish(const protocol::EstimateReport& m) override {
     ++hub_.counts_.estimate;
-    hub_.deliver([this, m] { hub_.shared_.put(m); });
+    hub_.deliver(hub_.shared_, m);
   }
 
   const protocol::Pose* pose(core::AgentId a, core::Step s) override {
@@ -91,14 +91,6 @@ protocol::Bus& InMemoryHub::agent(core::AgentId id) {
 }
 
 protocol::Bus& InMemoryHub::observer() { return *observer_; }
-
-void InMemoryHub::deliver(std::function<void()> put) {
-  if (jitter_) {
-    pending_.push_back(std::move(put));
-  } else {
-    put();
-  }
-}
 
 void InMemoryHub::enable_jitter(std::uint64_t seed) { jitter_ = std::make_unique<core::Rng>(seed); }
 

@@ -58,7 +58,15 @@ class InMemoryHub {
   std::unique_ptr<core::Rng> jitter_;
   std::vector<std::function<void()>> pending_;
 
-  void deliver(std::function<void()> put);
+  // Into `box` at once, or (with jitter) later, by pump(); no copy on the direct path.
+  template <class Msg>
+  void deliver(protocol::Mailbox& box, const Msg& m) {
+    if (!jitter_) {
+      box.put(m);
+    } else {
+      pending_.emplace_back([&box, m] { box.put(m); });
+    }
+  }
 };
 
 }  // namespace flockmap::sim
