@@ -7,7 +7,7 @@
 // scratch: this file shares no code, header or IDL with flockmap.
 //
 // usage: floor --id I --processes N [--rounds R] [--warmup W] [--bytes B] [--domain D]
-//              [--shm-segment BYTES] [--lease S] [--shm-data 0|1]
+//              [--shm-segment BYTES] [--lease S] [--udp-data 0|1]
 // Prints one line: "floor id=I processes=N bytes=B rounds=R median_ms=... mean_ms=...
 // p90_ms=... max_ms=... cpu_s=... wall_s=... stalls=K"; exit status 0, 1 if the exchange
 // could not complete (a peer never came or stopped sending), 2 for bad arguments.
@@ -28,6 +28,9 @@
 #include <utility>
 #include <vector>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -42,9 +45,6 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
 #include "floorPubSubTypes.h"
 
@@ -63,8 +63,8 @@ struct Options {
   int domain = 0;
   std::uint32_t shm_segment = 2'000'000;  // what flockmap picks for up to ~60 agents
   double lease = 4.0;
-  bool shm_data = false;  // see participant_qos()
-  double stall_seconds = 5.0;   // a round this long counts as a stall (and is reported)
+  bool udp_data = false;           // see participant_qos()
+  double stall_seconds = 5.0;      // a round this long counts as a stall (and is reported)
   double give_up_seconds = 120.0;  // a round this long ends the run with status 1
 };
 
@@ -76,16 +76,26 @@ bool parse(int argc, char** argv, Options& o) {
     char* end = nullptr;
     const double x = std::strtod(v, &end);
     if (end == v || *end != '\0') return false;
-    if (a == "--id") o.id = static_cast<int>(x);
-    else if (a == "--processes") o.processes = static_cast<int>(x);
-    else if (a == "--rounds") o.rounds = static_cast<int>(x);
-    else if (a == "--warmup") o.warmup = static_cast<int>(x);
-    else if (a == "--bytes") o.bytes = static_cast<int>(x);
-    else if (a == "--domain") o.domain = static_cast<int>(x);
-    else if (a == "--shm-segment") o.shm_segment = static_cast<std::uint32_t>(x);
-    else if (a == "--lease") o.lease = x;
-    else if (a == "--shm-data") o.shm_data = x != 0.0;
-    else return false;
+    if (a == "--id")
+      o.id = static_cast<int>(x);
+    else if (a == "--processes")
+      o.processes = static_cast<int>(x);
+    else if (a == "--rounds")
+      o.rounds = static_cast<int>(x);
+    else if (a == "--warmup")
+      o.warmup = static_cast<int>(x);
+    else if (a == "--bytes")
+      o.bytes = static_cast<int>(x);
+    else if (a == "--domain")
+      o.domain = static_cast<int>(x);
+    else if (a == "--shm-segment")
+      o.shm_segment = static_cast<std::uint32_t>(x);
+    else if (a == "--lease")
+      o.lease = x;
+    else if (a == "--udp-data")
+      o.udp_data = x != 0.0;
+    else
+      return false;
   }
   return o.processes >= 1 && o.id >= 0 && o.id < o.processes && o.rounds >= 1 && o.warmup >= 0 &&
          o.bytes >= 0 && o.domain >= 0 && o.domain <= 232 && o.lease >= 0.5;
@@ -127,12 +137,12 @@ fdds::DomainParticipantQos participant_qos(const Options& o) {
   builtin.initialPeersList.clear();
   builtin.metatrafficUnicastLocatorList.push_back(udp_locator("127.0.0.1", 0));
   builtin.initialPeersList.push_back(udp_locator("127.0.0.1", 0));
-  // Like flockmap's localhost profile, an explicit default unicast locator on UDP 127.0.0.1:
-  // Fast DDS then announces only it for user data, so samples go over UDP loopback and the
-  // shared-memory transport carries nothing. --shm-data 1 leaves the list empty: every
-  // transport announces its own locators (UDP still 127.0.0.1 only, by the whitelist) and
-  // local peers exchange samples over shared memory.
-  if (!o.shm_data) {
+  // Like flockmap's localhost profile, no default unicast locator of our own: every transport
+  // announces its own (UDP 127.0.0.1 only, by the whitelist), and processes of this computer
+  // exchange samples over shared memory. --udp-data 1 sets one on UDP 127.0.0.1, as flockmap
+  // did before 2026-12-14: Fast DDS then announces only it, so samples go over UDP loopback
+  // and shared memory carries nothing.
+  if (o.udp_data) {
     qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator("127.0.0.1", 0));
   }
   return qos;
@@ -155,7 +165,8 @@ fdds::DataWriterQos writer_qos(const Options& o) {
   q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.020);
   q.reliable_writer_qos().times.nackResponseDelay = seconds(0.0);
   q.writer_resource_limits().matched_subscriber_allocation =
-      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(o.processes) + 16, 1);
+      eprosima::fastrtps::ResourceLimitedContainerConfig(
+          0, static_cast<std::size_t>(o.processes) + 16, 1);
   return q;
 }
 
@@ -195,7 +206,8 @@ class ReaderListener final : public fdds::DataReaderListener {
     while (reader->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data || s.id() == self_) continue;  // our own comes back too
       std::lock_guard<std::mutex> held(inbox_.mutex);
-      if (inbox_.samples.emplace(std::make_pair(s.round(), s.id()), std::move(s.payload())).second) {
+      if (inbox_.samples.emplace(std::make_pair(s.round(), s.id()), std::move(s.payload()))
+              .second) {
         ++inbox_.count[s.round()];
       }
       inbox_.changed.notify_all();
@@ -267,14 +279,15 @@ int run(const Options& o) {
   fdds::DataWriter* writer = nullptr;
   fdds::DataReader* reader = nullptr;
   if (type.register_type(participant) == ReturnCode_t::RETCODE_OK) {
-    topic = participant->create_topic("floor/sample", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    topic =
+        participant->create_topic("floor/sample", type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   }
   if (topic != nullptr && publisher != nullptr && subscriber != nullptr) {
     writer = publisher->create_datawriter(topic, writer_qos(o), &writer_listener,
                                           fdds::StatusMask::publication_matched());
-    reader = subscriber->create_datareader(
-        topic, reader_qos(o), &reader_listener,
-        fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+    reader = subscriber->create_datareader(topic, reader_qos(o), &reader_listener,
+                                           fdds::StatusMask::data_available()
+                                               << fdds::StatusMask::subscription_matched());
   }
   if (writer == nullptr || reader == nullptr) fail("could not create the topic, writer or reader");
 
@@ -352,10 +365,11 @@ int run(const Options& o) {
   if (status == 0) {
     const double mean = std::accumulate(round_ms.begin(), round_ms.end(), 0.0) /
                         static_cast<double>(round_ms.size());
-    std::printf("floor id=%d processes=%d bytes=%zu rounds=%d median_ms=%.4f mean_ms=%.4f "
-                "p90_ms=%.4f max_ms=%.4f cpu_s=%.4f wall_s=%.4f stalls=%d\n",
-                o.id, o.processes, wire_bytes, o.rounds, quantile(round_ms, 0.5), mean,
-                quantile(round_ms, 0.9), quantile(round_ms, 1.0), cpu, wall, stalls);
+    std::printf(
+        "floor id=%d processes=%d bytes=%zu rounds=%d median_ms=%.4f mean_ms=%.4f "
+        "p90_ms=%.4f max_ms=%.4f cpu_s=%.4f wall_s=%.4f stalls=%d\n",
+        o.id, o.processes, wire_bytes, o.rounds, quantile(round_ms, 0.5), mean,
+        quantile(round_ms, 0.9), quantile(round_ms, 1.0), cpu, wall, stalls);
     std::fflush(stdout);
   }
   // Leaving has been seen to deadlock inside Fast DDS 2.9.1 with 50 processes (the event
@@ -384,7 +398,7 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, o)) {
     std::fprintf(stderr,
                  "usage: floor --id I --processes N [--rounds R] [--warmup W] [--bytes B] "
-                 "[--domain D] [--shm-segment BYTES] [--lease S] [--shm-data 0|1]\n");
+                 "[--domain D] [--shm-segment BYTES] [--lease S] [--udp-data 0|1]\n");
     return 2;
   }
   return run(o);

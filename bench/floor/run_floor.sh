@@ -9,10 +9,10 @@
 #                                              [-w WARMUP] [-d FIRST_DOMAIN] [-k REPEATS] [-t udp|shm]
 # -r: timed rounds per run (default: 500 for N <= 10, 300 for N <= 25, 100 above)
 # -k: runs of each case (default 1); the table shows the median over them
-# -t: how user data travel. udp (default) is flockmap's localhost profile as it is: its
-#     explicit default unicast locator on UDP 127.0.0.1 means samples go over UDP loopback
-#     and shared memory carries nothing; shm announces the shared-memory locators too, so
-#     samples between local processes go over shared memory.
+# -t: how user data travel. shm (default) is flockmap's localhost profile: no default
+#     unicast locator of its own, so samples between local processes go over shared memory;
+#     udp sets one on UDP 127.0.0.1, as flockmap's profile did before 2026-12-14, and then
+#     every sample goes over UDP loopback and shared memory carries nothing.
 # Environment: FLOOR_BIN=path reuses a built floor program (otherwise fastddsgen and g++
 # build one in a temporary folder); FLOOR_CSV=file appends one line per case,
 # "transport,processes,bytes,wire_bytes,rounds,median_ms,mean_ms,p90_ms,cpu_us_per_delivery,stalls".
@@ -31,7 +31,7 @@ rounds=""
 warmup=20
 domain=40
 repeats=1
-transport=udp
+transport=shm
 while getopts "n:b:r:w:d:k:t:" opt; do
   case $opt in
     n) counts=$OPTARG ;;
@@ -45,8 +45,8 @@ while getopts "n:b:r:w:d:k:t:" opt; do
   esac
 done
 case $transport in
-  udp) shm_data=0 ;;
-  shm) shm_data=1 ;;
+  udp) udp_data=1 ;;
+  shm) udp_data=0 ;;
   *) echo "run_floor.sh: -t must be udp or shm" >&2; exit 2 ;;
 esac
 
@@ -84,7 +84,7 @@ for n in $counts; do
       pids=()
       for ((i = 0; i < n; i++)); do
         "$floor" --id "$i" --processes "$n" --rounds "$r" --warmup "$warmup" --bytes "$b" \
-          --domain "$domain" --shm-data "$shm_data" >"$run/$i.out" 2>"$run/$i.err" &
+          --domain "$domain" --udp-data "$udp_data" >"$run/$i.out" 2>"$run/$i.err" &
         pids+=($!)
       done
       failed=0

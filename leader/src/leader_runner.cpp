@@ -66,7 +66,23 @@ bool LeaderRunner::advance() {
     informed_ = std::move(kept);
   }
 
-  for (core::AgentId a : informed_) bus_.publish(protocol::LeaderCommand{a, t, target.q, target.p});
+  // Commands of step t went ahead to the agents informed at t-1 (below); only a newly chosen
+  // agent still needs its own.
+  for (core::AgentId a : informed_) {
+    if (!std::binary_search(sent_ahead_.begin(), sent_ahead_.end(), a)) {
+      bus_.publish(protocol::LeaderCommand{a, t, target.q, target.p});
+    }
+  }
+  // The target of step t+1 does not depend on anything the agents do, so send it now: an
+  // informed agent then finds its command waiting instead of waiting a round trip through
+  // the leader every step. (Who is informed at t+1 can change only if an agent is lost; a
+  // replacement gets its command at t+1, above.)
+  sent_ahead_.clear();
+  if (t + 1 < schedule_.steps) {
+    const core::Target next = path_.target_at(t + 1, dt_);
+    for (core::AgentId a : informed_) bus_.publish(protocol::LeaderCommand{a, t + 1, next.q, next.p});
+    sent_ahead_ = informed_;
+  }
   bus_.publish(protocol::LeaderState{t, target.q, target.p, informed_, path_.progress_at(t, dt_)});
   bus_.release_before(t);
   ++step_;

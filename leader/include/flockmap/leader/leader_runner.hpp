@@ -46,6 +46,7 @@ class LeaderRunner {
   std::vector<core::AgentId> informed_;
   int replacements_ = 0;
   std::vector<core::AgentId> waiting_for_;
+  std::vector<core::AgentId> sent_ahead_;  ///< sorted: got the next step's command already
   std::function<bool(core::Step)> gate_;
   bool gated_ = false;
 };
