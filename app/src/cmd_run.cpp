@@ -4,6 +4,8 @@
 #include <poll.h>
 #include <spawn.h>
 #include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +21,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -120,6 +123,42 @@ void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
   }
 }
 
+// Fast DDS's shared-memory files that no live process maps and that appeared since `since`:
+// left by this run's processes (a killed peer leaves its own files, and the ports it had open
+// keep their files after their owners leave). Files of other swarms are mapped by their
+// processes, or older than this run, and are left alone.
+void remove_stale_shm_files(std::filesystem::file_time_type since) {
+  // A mapping is named by device and inode: another mount namespace may have a /dev/shm file
+  // of the same name (another swarm in another network namespace on the same domain).
+  std::error_code ec;
+  std::set<std::pair<std::uint64_t, std::uint64_t>> mapped;
+  for (const auto& proc : fs::directory_iterator("/proc", ec)) {
+    std::ifstream maps(proc.path() / "maps");
+    for (std::string line; std::getline(maps, line);) {
+      if (line.find("/fastrtps_") == std::string::npos) continue;
+      std::istringstream in(line);
+      std::string range, perms, offset, dev;
+      std::uint64_t inode = 0;
+      in >> range >> perms >> offset >> dev >> inode;
+      const auto colon = dev.find(':');
+      if (colon == std::string::npos) continue;
+      const auto major = std::stoull(dev.substr(0, colon), nullptr, 16);
+      const auto minor = std::stoull(dev.substr(colon + 1), nullptr, 16);
+      mapped.insert({makedev(static_cast<unsigned>(major), static_cast<unsigned>(minor)), inode});
+    }
+  }
+  for (const auto& f : fs::directory_iterator("/dev/shm", ec)) {
+    const std::string name = f.path().filename().string();
+    if (name.rfind("fastrtps_", 0) != 0 && name.rfind("sem.fastrtps_", 0) != 0) continue;
+    struct stat st {};
+    if (stat(f.path().c_str(), &st) != 0) continue;
+    if (mapped.count({static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino)}) > 0) continue;
+    std::error_code time_ec;
+    if (fs::last_write_time(f.path(), time_ec) < since || time_ec) continue;
+    fs::remove(f.path(), time_ec);
+  }
+}
+
 // Shared-memory segments of processes that died (kill -9) stay in /dev/shm; Fast DDS's tool
 // removes those whose owner is gone (it leaves live ones alone).
 void clean_shared_memory() {
@@ -167,6 +206,7 @@ int run_swarm(const RunOptions& o) {
       throw scenario::ScenarioError("command line", "--http", e.what());
     }
   }
+  const auto run_started = fs::file_time_type::clock::now() - std::chrono::seconds(1);
   const fs::path out = prepare_out_dir(o.out, s, "run");
   const fs::path logs = out / "logs";
   fs::create_directories(logs);
@@ -318,6 +358,7 @@ int run_swarm(const RunOptions& o) {
   stop_all(children, std::chrono::milliseconds(failure.empty() ? 5000 : 3000));
   close(pipe_fds[0]);
   clean_shared_memory();
+  remove_stale_shm_files(run_started);
   g_interrupted = nullptr;
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
