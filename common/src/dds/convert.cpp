@@ -8,11 +8,9 @@ namespace flockmap::dds {
 
 namespace {
 
-wire::Vec2 vec(const core::Vec2& v) {
-  wire::Vec2 w;
+void set(wire::Vec2& w, const core::Vec2& v) {
   w.x(v.x());
   w.y(v.y());
-  return w;
 }
 
 core::Vec2 vec(const wire::Vec2& w) { return {w.x(), w.y()}; }
@@ -67,14 +65,12 @@ std::string first_failure(const Checks&... checks) {
 
 }  // namespace
 
-wire::Pose to_wire(const protocol::Pose& m) {
-  wire::Pose w;
-  w.agent(m.agent);
-  w.step(m.step);
-  w.q(vec(m.q));
-  w.p(vec(m.p));
-  w.informed(m.informed);
-  return w;
+void to_wire(const protocol::Pose& m, wire::Pose& out) {
+  out.agent(m.agent);
+  out.step(m.step);
+  set(out.q(), m.q);
+  set(out.p(), m.p);
+  out.informed(m.informed);
 }
 
 std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out) {
@@ -85,25 +81,23 @@ std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out)
   return "";
 }
 
-wire::Iterate to_wire(const protocol::Iterate& m) {
-  wire::Iterate w;
-  w.agent(m.agent);
-  w.step(m.step);
-  w.round(m.round);
-  w.degree(m.degree);
-  w.sensing_range(m.sensing_range);
+void to_wire(const protocol::Iterate& m, wire::Iterate& out) {
+  out.agent(m.agent);
+  out.step(m.step);
+  out.round(m.round);
+  out.degree(m.degree);
+  out.sensing_range(m.sensing_range);
   const std::size_t n = m.cells.size();
-  w.cells().resize(n);
-  w.x().resize(n);
-  w.y().resize(n);
-  w.variance().resize(n);
+  out.cells().resize(n);
+  out.x().resize(n);
+  out.y().resize(n);
+  out.variance().resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    w.cells()[i] = m.cells[i].cell;
-    w.x()[i] = m.cells[i].x;
-    w.y()[i] = m.cells[i].y;
-    w.variance()[i] = m.cells[i].variance;
+    out.cells()[i] = m.cells[i].cell;
+    out.x()[i] = m.cells[i].x;
+    out.y()[i] = m.cells[i].y;
+    out.variance()[i] = m.cells[i].variance;
   }
-  return w;
 }
 
 std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate& out) {
@@ -133,13 +127,11 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
   return "";
 }
 
-wire::LeaderCommand to_wire(const protocol::LeaderCommand& m) {
-  wire::LeaderCommand w;
-  w.recipient(m.recipient);
-  w.step(m.step);
-  w.q(vec(m.q));
-  w.p(vec(m.p));
-  return w;
+void to_wire(const protocol::LeaderCommand& m, wire::LeaderCommand& out) {
+  out.recipient(m.recipient);
+  out.step(m.step);
+  set(out.q(), m.q);
+  set(out.p(), m.p);
 }
 
 std::string from_wire(const wire::LeaderCommand& w, const Limits& l, protocol::LeaderCommand& out) {
@@ -151,11 +143,9 @@ std::string from_wire(const wire::LeaderCommand& w, const Limits& l, protocol::L
   return "";
 }
 
-wire::RoleAnnouncement to_wire(const protocol::RoleAnnouncement& m) {
-  wire::RoleAnnouncement w;
-  w.agent(m.agent);
-  w.step(m.step);
-  return w;
+void to_wire(const protocol::RoleAnnouncement& m, wire::RoleAnnouncement& out) {
+  out.agent(m.agent);
+  out.step(m.step);
 }
 
 std::string from_wire(const wire::RoleAnnouncement& w, const Limits& l,
@@ -166,14 +156,12 @@ std::string from_wire(const wire::RoleAnnouncement& w, const Limits& l,
   return "";
 }
 
-wire::LeaderState to_wire(const protocol::LeaderState& m) {
-  wire::LeaderState w;
-  w.step(m.step);
-  w.q(vec(m.q));
-  w.p(vec(m.p));
-  w.informed(m.informed);
-  w.progress(m.progress);
-  return w;
+void to_wire(const protocol::LeaderState& m, wire::LeaderState& out) {
+  out.step(m.step);
+  set(out.q(), m.q);
+  set(out.p(), m.p);
+  out.informed(m.informed);
+  out.progress(m.progress);
 }
 
 std::string from_wire(const wire::LeaderState& w, const Limits& l, protocol::LeaderState& out) {
@@ -189,16 +177,17 @@ std::string from_wire(const wire::LeaderState& w, const Limits& l, protocol::Lea
   return "";
 }
 
-wire::MeasurementReport to_wire(const protocol::MeasurementReport& m) {
-  wire::MeasurementReport w;
-  w.agent(m.agent);
-  w.step(m.step);
+void to_wire(const protocol::MeasurementReport& m, wire::MeasurementReport& out) {
+  out.agent(m.agent);
+  out.step(m.step);
+  out.cells().clear();
+  out.value().clear();
+  out.variance().clear();
   for (const auto& c : m.cells) {
-    w.cells().push_back(c.cell);
-    w.value().push_back(c.value);
-    w.variance().push_back(c.variance);
+    out.cells().push_back(c.cell);
+    out.value().push_back(c.value);
+    out.variance().push_back(c.variance);
   }
-  return w;
 }
 
 std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
@@ -218,16 +207,17 @@ std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
   return "";
 }
 
-wire::EstimateReport to_wire(const protocol::EstimateReport& m) {
-  wire::EstimateReport w;
-  w.agent(m.agent);
-  w.step(m.step);
+void to_wire(const protocol::EstimateReport& m, wire::EstimateReport& out) {
+  out.agent(m.agent);
+  out.step(m.step);
+  out.cells().clear();
+  out.estimate().clear();
+  out.confidence().clear();
   for (const auto& c : m.cells) {
-    w.cells().push_back(c.cell);
-    w.estimate().push_back(c.estimate);
-    w.confidence().push_back(c.confidence);
+    out.cells().push_back(c.cell);
+    out.estimate().push_back(c.estimate);
+    out.confidence().push_back(c.confidence);
   }
-  return w;
 }
 
 std::string from_wire(const wire::EstimateReport& w, const Limits& l,

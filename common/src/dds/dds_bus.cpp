@@ -115,6 +115,13 @@ class DdsBus::Impl {
 
   template <class Wire>
   void write(const std::string& topic, const Wire& w);
+  // Converts and writes, through one wire object per type and thread (see to_wire()).
+  template <class Msg>
+  void send(const std::string& topic, const Msg& m) {
+    static thread_local typename WireOf<Msg>::type w;
+    to_wire(m, w);
+    write(topic, w);
+  }
 
   // Typed reader: takes every sample, checks it, hands the valid ones to `accept` (which
   // returns "" or why it refused) with the bus mutex held.
@@ -125,7 +132,8 @@ class DdsBus::Impl {
            std::function<std::string(const Wire&, const std::string&)> accept)
         : impl_(impl), topic_(std::move(topic)), accept_(std::move(accept)) {}
     void on_data_available(fdds::DataReader* reader) override {
-      Wire w;
+      // One object per type and thread, reused: see to_wire().
+      static thread_local Wire w;
       fdds::SampleInfo info;
       while (reader->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
@@ -269,12 +277,13 @@ template <class Wire>
 void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
   const auto it = writers_.find(topic);
   if (it == writers_.end()) throw std::logic_error("this process does not write " + topic);
-  Wire copy = w;
   // Fast DDS 2.9: write(void*) returns a bool. It fails when the writer cannot take the
   // sample within max_blocking_time, for instance while a reader that died (kill -9) still
   // counts as matched until its lease runs out. A lost sample would stall the lock-step
   // swarm, so try again for a while; say so if it never goes through.
-  for (int attempt = 1; !it->second->write(&copy); ++attempt) {
+  // write() takes a void* but only reads the sample.
+  void* sample = const_cast<Wire*>(&w);
+  for (int attempt = 1; !it->second->write(sample); ++attempt) {
     if (attempt == 1) spdlog::warn("writing a sample on {} is blocked; retrying", topic);
     if (attempt >= kWriteAttempts) {
       spdlog::error("writing a sample on {} failed {} times; it is lost", topic, attempt);
@@ -507,7 +516,7 @@ template <class Msg>
 void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
   ++counters_[topic].sent;
   if (self_read) mailbox_.put(m);
-  outbox_.emplace_back([this, topic, w = to_wire(m)] { impl_->write(topic, w); });
+  outbox_.emplace_back([this, topic, m] { impl_->send(topic, m); });
 }
 
 void DdsBus::publish(const protocol::Pose& m) { post(kPoseTopic, m, true); }

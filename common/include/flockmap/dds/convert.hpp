@@ -18,13 +18,34 @@ struct Limits {
   core::Step steps = 0;  ///< steps 0 .. steps-1
 };
 
-wire::Pose to_wire(const protocol::Pose& m);
-wire::Iterate to_wire(const protocol::Iterate& m);
-wire::LeaderCommand to_wire(const protocol::LeaderCommand& m);
-wire::RoleAnnouncement to_wire(const protocol::RoleAnnouncement& m);
-wire::LeaderState to_wire(const protocol::LeaderState& m);
-wire::MeasurementReport to_wire(const protocol::MeasurementReport& m);
-wire::EstimateReport to_wire(const protocol::EstimateReport& m);
+/// Each fills `out` (every field, so an object can be reused). The generated constructors of
+/// the wire types register every type object of the IDL again (fastddsgen -typeobject), which
+/// costs tens of microseconds; senders and receivers therefore keep one object per type.
+void to_wire(const protocol::Pose& m, wire::Pose& out);
+void to_wire(const protocol::Iterate& m, wire::Iterate& out);
+void to_wire(const protocol::LeaderCommand& m, wire::LeaderCommand& out);
+void to_wire(const protocol::RoleAnnouncement& m, wire::RoleAnnouncement& out);
+void to_wire(const protocol::LeaderState& m, wire::LeaderState& out);
+void to_wire(const protocol::MeasurementReport& m, wire::MeasurementReport& out);
+void to_wire(const protocol::EstimateReport& m, wire::EstimateReport& out);
+
+/// The wire type of a protocol message.
+template <class Msg>
+struct WireOf;
+template <>
+struct WireOf<protocol::Pose> { using type = wire::Pose; };
+template <>
+struct WireOf<protocol::Iterate> { using type = wire::Iterate; };
+template <>
+struct WireOf<protocol::LeaderCommand> { using type = wire::LeaderCommand; };
+template <>
+struct WireOf<protocol::RoleAnnouncement> { using type = wire::RoleAnnouncement; };
+template <>
+struct WireOf<protocol::LeaderState> { using type = wire::LeaderState; };
+template <>
+struct WireOf<protocol::MeasurementReport> { using type = wire::MeasurementReport; };
+template <>
+struct WireOf<protocol::EstimateReport> { using type = wire::EstimateReport; };
 
 /// Each returns "" and fills `out`, or returns why the sample is malformed.
 std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out);
