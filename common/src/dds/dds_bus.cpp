@@ -143,9 +143,11 @@ class DdsBus::Impl {
         const std::string sender = impl_.name_of(prefix);
         ++impl_.bus_.counters_[topic_].received;
         const std::string why = accept_(w, sender);
-        if (!why.empty()) impl_.bus_.note_rejected(topic_, why);
-        ++impl_.bus_.events_;
-        impl_.bus_.changed_.notify_all();
+        if (!why.empty()) {
+          impl_.bus_.note_rejected(topic_, why);  // changes nothing a runner waits for
+        } else {
+          impl_.bus_.on_accepted(agent_of(sender));
+        }
       }
     }
 
@@ -448,6 +450,30 @@ void DdsBus::on_participant_left(const std::string& name, bool dropped) {
   } else if (!finished) {
     declare_lost(a, "its DDS participant left before the end of the run");
   }
+}
+
+void DdsBus::await(const std::vector<core::AgentId>& agents) {
+  awaited_.assign(static_cast<std::size_t>(limits_.agents), 0);
+  awaited_count_ = 0;
+  for (core::AgentId a : agents) {
+    if (a < 0 || a >= limits_.agents || awaited_[static_cast<std::size_t>(a)] != 0) continue;
+    awaited_[static_cast<std::size_t>(a)] = 1;
+    ++awaited_count_;
+  }
+}
+
+void DdsBus::on_accepted(core::AgentId sender) {
+  // While the runner waits for samples of particular agents, only the last of them can
+  // unblock it: one wake-up per round instead of one per sample. A sample of anyone else (the
+  // leader, the monitor) always wakes it, as does everything when it waits for no agent.
+  if (awaited_count_ > 0 && sender >= 0 && sender < limits_.agents) {
+    auto& flag = awaited_[static_cast<std::size_t>(sender)];
+    if (flag == 0) return;
+    flag = 0;
+    if (--awaited_count_ > 0) return;
+  }
+  ++events_;
+  changed_.notify_all();
 }
 
 void DdsBus::note_progress(core::AgentId a, core::Step step, int round) {

@@ -78,6 +78,12 @@ class DdsBus final : public protocol::Bus {
   /// the caller looked), wake() is called, or `timeout` passes.
   void wait(std::unique_lock<std::mutex>& held, std::chrono::milliseconds timeout,
             std::uint64_t seen);
+  /// Tells the bus that the runner cannot progress until each of `agents` has sent something
+  /// (its waiting_for() after a poll that did not progress): samples of those agents then
+  /// count as events only when the last of them has come. Empty: every accepted sample
+  /// counts. Whatever else can unblock a runner (a sample of the leader or the monitor, a peer
+  /// seen or lost, wake()) always counts. @pre lock() held, since the poll.
+  void await(const std::vector<core::AgentId>& agents);
   /// Wakes a wait() (for instance from a signal-watching thread).
   void wake();
 
@@ -116,6 +122,8 @@ class DdsBus final : public protocol::Bus {
                      const std::string& expected);
   void note_rejected(const std::string& topic, const std::string& why);
   void note_progress(core::AgentId a, core::Step step, int round);
+  /// A sample from `sender` (an agent id, or -1 for another participant) was accepted.
+  void on_accepted(core::AgentId sender);
   template <class Msg>
   void post(const char* topic, const Msg& m, bool self_read);
 
@@ -126,6 +134,8 @@ class DdsBus final : public protocol::Bus {
   std::condition_variable changed_;
   bool woken_ = false;
   std::uint64_t events_ = 0;
+  std::vector<char> awaited_;  ///< per agent: its next sample is awaited (see await())
+  int awaited_count_ = 0;
   core::Step monitor_step_ = -1;
   protocol::Mailbox mailbox_;
   std::set<core::AgentId> lost_;

@@ -88,6 +88,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       progressed = runner.poll();
       if (progressed && after_poll) after_poll();
       done = runner.finished();
+      bus.await(progressed || done ? std::vector<core::AgentId>{} : runner.waiting_for());
       if (!progressed && !done) {
         // The leader leaves when it has sent its last step; only if we still wait for it
         // does its going matter.
