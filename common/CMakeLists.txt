@@ -48,6 +48,7 @@ add_library(flockmap_dds
   src/dds/convert.cpp
   src/dds/dds_bus.cpp
   src/dds/participant.cpp
+  src/dds/recipient_filter.cpp
 )
 target_include_directories(flockmap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flockmap_dds PUBLIC flockmap::protocol flockmap::wire fastrtps spdlog::spdlog PRIVATE flockmap::warnings)

@@ -1,5 +1,7 @@
 #include "flockmap/app/process.hpp"
 
+#include <sys/resource.h>
+
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -67,6 +69,14 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   for (const auto& [agent, reason] : bus.losses())
     lost.push_back({{"agent", agent}, {"reason", reason}});
   j["lost_agents"] = lost;
+  // CPU time of this process so far (every thread: the DDS ones do most of the work).
+  rusage use{};
+  if (getrusage(RUSAGE_SELF, &use) == 0) {
+    auto seconds = [](const timeval& t) {
+      return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+    };
+    j["cpu_seconds"] = seconds(use.ru_utime) + seconds(use.ru_stime);
+  }
   std::ofstream f(path);
   f << j.dump(2) << '\n';
   if (!f) spdlog::error("cannot write {}", path);

@@ -23,6 +23,7 @@
 #include "flockmap/dds/topics.hpp"
 #include "flockmapPubSubTypes.h"
 #include "flockmapTypeObject.h"
+#include "recipient_filter.hpp"
 
 namespace flockmap::dds {
 
@@ -213,10 +214,11 @@ class DdsBus::Impl {
 
 DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
     : bus_(bus), participant_listener_(*this) {
-  registerflockmapTypes();  // type objects, needed by the SQL content filter
+  registerflockmapTypes();  // type objects, announced in discovery for tools
   own_name_ = participant_name(bus.role_, bus.id_);
   participant_ = create_participant(options, own_name_, &participant_listener_);
   own_prefix_ = participant_->guid().guidPrefix;
+  register_recipient_filter(participant_);  // the agents' readers and the leader's writer
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
@@ -352,7 +354,8 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       // holds another agent's command.
       fdds::ContentFilteredTopic* mine = io.participant_->create_contentfilteredtopic(
           std::string(kLeaderTopic) + "/" + participant_name(Role::agent, id),
-          io.topics_.at(kLeaderTopic), "recipient = %0", {std::to_string(id)});
+          io.topics_.at(kLeaderTopic), kRecipientFilterExpression, {std::to_string(id)},
+          kRecipientFilterClass);
       if (mine == nullptr) throw std::runtime_error("could not create the leader content filter");
       io.add_reader<wire::LeaderCommand>(
           kLeaderTopic, mine, [this, put](const wire::LeaderCommand& w, const std::string& sender) {
@@ -373,7 +376,8 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       pose_reader();
       // The monitor's progress, to pace the swarm (see LeaderRunner::set_gate).
       io.add_reader<wire::GlobalMap>(
-          kMapTopic, io.topics_.at(kMapTopic), [this](const wire::GlobalMap& w, const std::string& sender) {
+          kMapTopic, io.topics_.at(kMapTopic),
+          [this](const wire::GlobalMap& w, const std::string& sender) {
             if (!accept_sender(kMapTopic, sender, participant_name(Role::monitor))) {
               return std::string("wrong sender");
             }
