@@ -86,8 +86,12 @@ bool AgentRunner::advance() {
       members_ = bus_.members(t);
       const auto expected =
           std::min<std::size_t>(static_cast<std::size_t>(schedule_.informed), members_.size());
+      // Announcements count whoever made them: another agent may hold a different view of
+      // who is lost (a lease that ran out here and not there), and an informed agent it has
+      // dropped still announced, while the leader, which did not drop it, chooses nobody
+      // in its place.
       std::size_t count = 0;
-      for (core::AgentId m : members_) count += bus_.role(m, t) ? 1 : 0;
+      for (core::AgentId a = 0; a < schedule_.agents; ++a) count += bus_.role(a, t) ? 1 : 0;
       if (count < expected) return false;
       start_sensing_or_control();
       return true;

@@ -91,8 +91,10 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       bus.await(progressed || done ? std::vector<core::AgentId>{} : runner.waiting_for());
       if (!progressed && !done) {
         // The leader leaves when it has sent its last step; only if we still wait for it
-        // does its going matter.
-        if (o.needs_leader && bus.role() != Role::leader && bus.gone(Role::leader)) {
+        // does its going matter. A runner that waits for agents does not (yet): the monitor
+        // gathering the last estimates after the leader left in good order, for one.
+        if (o.needs_leader && bus.role() != Role::leader && bus.gone(Role::leader) &&
+            runner.waiting_for().empty()) {
           return LoopResult::leader_lost;
         }
         const auto now = clock::now();
