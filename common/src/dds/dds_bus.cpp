@@ -109,6 +109,15 @@ fdds::DataReaderQos reader_qos(const QosPlan& plan) {
 
 // ---------------------------------------------------------------------------------------------
 
+namespace detail {
+/// Who wrote a sample: the participant's name and, for an agent, its id (else -1).
+struct Sender {
+  std::string name;
+  core::AgentId agent = -1;
+};
+}  // namespace detail
+using detail::Sender;
+
 class DdsBus::Impl {
  public:
   Impl(DdsBus& bus, const DdsOptions& options);
@@ -130,8 +139,11 @@ class DdsBus::Impl {
   class Reader final : public fdds::DataReaderListener {
    public:
     Reader(Impl& impl, std::string topic,
-           std::function<std::string(const Wire&, const std::string&)> accept)
-        : impl_(impl), topic_(std::move(topic)), accept_(std::move(accept)) {}
+           std::function<std::string(const Wire&, const Sender&)> accept)
+        : impl_(impl),
+          topic_(std::move(topic)),
+          counters_(impl.bus_.counters_[topic_]),
+          accept_(std::move(accept)) {}
     void on_data_available(fdds::DataReader* reader) override {
       // One object per type and thread, reused: see to_wire().
       static thread_local Wire w;
@@ -141,13 +153,13 @@ class DdsBus::Impl {
         std::lock_guard<std::mutex> held(impl_.bus_.mutex_);
         const auto& prefix = info.sample_identity.writer_guid().guidPrefix;
         if (prefix == impl_.own_prefix_) continue;  // already in the mailbox (see post())
-        const std::string sender = impl_.name_of(prefix);
-        ++impl_.bus_.counters_[topic_].received;
+        const Sender& sender = impl_.sender_of(prefix);
+        ++counters_.received;
         const std::string why = accept_(w, sender);
         if (!why.empty()) {
           impl_.bus_.note_rejected(topic_, why);  // changes nothing a runner waits for
         } else {
-          impl_.bus_.on_accepted(agent_of(sender));
+          impl_.bus_.on_accepted(sender.agent);
         }
       }
     }
@@ -155,7 +167,8 @@ class DdsBus::Impl {
    private:
     Impl& impl_;
     std::string topic_;
-    std::function<std::string(const Wire&, const std::string&)> accept_;
+    TopicCounters& counters_;  // a std::map node: stays where it is
+    std::function<std::string(const Wire&, const Sender&)> accept_;
   };
 
   class ParticipantListener final : public fdds::DomainParticipantListener {
@@ -170,7 +183,7 @@ class DdsBus::Impl {
       if (info.status == S::DISCOVERED_PARTICIPANT) {
         // First come, first bound: a second participant using a taken name is an impostor.
         if (impl_.prefix_of_name_.emplace(name, prefix).second)
-          impl_.name_of_prefix_[prefix] = name;
+          impl_.sender_of_prefix_[prefix] = Sender{name, agent_of(name)};
         impl_.bus_.on_participant(name, true);
       } else if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT) {
         const auto it = impl_.prefix_of_name_.find(name);
@@ -186,16 +199,17 @@ class DdsBus::Impl {
     Impl& impl_;
   };
 
-  std::string name_of(const frtps::GuidPrefix_t& prefix) const {
-    const auto it = name_of_prefix_.find(prefix);
-    return it == name_of_prefix_.end() ? std::string() : it->second;
+  const Sender& sender_of(const frtps::GuidPrefix_t& prefix) const {
+    static const Sender unknown;
+    const auto it = sender_of_prefix_.find(prefix);
+    return it == sender_of_prefix_.end() ? unknown : it->second;
   }
 
   template <class PubSub>
   fdds::Topic* topic(const std::string& name);
   template <class Wire>
   void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
-                  std::function<std::string(const Wire&, const std::string&)> accept);
+                  std::function<std::string(const Wire&, const Sender&)> accept);
   void add_writer(const std::string& topic_name);
 
   DdsBus& bus_;
@@ -206,7 +220,7 @@ class DdsBus::Impl {
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::DataWriter*> writers_;
   std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners_;
-  std::map<frtps::GuidPrefix_t, std::string> name_of_prefix_;
+  std::map<frtps::GuidPrefix_t, Sender> sender_of_prefix_;
   std::map<std::string, frtps::GuidPrefix_t> prefix_of_name_;
   std::string own_name_;
   frtps::GuidPrefix_t own_prefix_;
@@ -267,7 +281,7 @@ void DdsBus::Impl::add_writer(const std::string& topic_name) {
 
 template <class Wire>
 void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescription* description,
-                              std::function<std::string(const Wire&, const std::string&)> accept) {
+                              std::function<std::string(const Wire&, const Sender&)> accept) {
   auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(accept));
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
   fdds::DataReader* r = subscriber_->create_datareader(
@@ -304,26 +318,26 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   Impl& io = *impl_;
 
   // Accepts a message claiming `agent` only from the participant of that agent.
-  auto from_agent = [this](const std::string& topic, core::AgentId agent,
-                           const std::string& sender) {
-    return accept_sender(topic, sender, participant_name(Role::agent, agent));
+  auto from_agent = [](core::AgentId agent, const Sender& sender) {
+    return sender.agent >= 0 && sender.agent == agent;
   };
-  auto put = [this](const auto& m) -> std::string {
-    return mailbox_.put(m) ? std::string() : std::string("duplicate sample");
+  auto put = [this](auto&& m) -> std::string {
+    return mailbox_.put(std::forward<decltype(m)>(m)) ? std::string()
+                                                      : std::string("duplicate sample");
   };
 
   auto pose_reader = [&]() {
-    io.add_reader<wire::Pose>(
-        kPoseTopic, io.topics_.at(kPoseTopic),
-        [this, from_agent, put](const wire::Pose& w, const std::string& sender) {
-          protocol::Pose m;
-          if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-          if (!from_agent(kPoseTopic, m.agent, sender)) return std::string("wrong sender");
-          auto& last = last_pose_step_[m.agent];
-          last = std::max(last, m.step);
-          note_progress(m.agent, m.step, -1);
-          return put(m);
-        });
+    io.add_reader<wire::Pose>(kPoseTopic, io.topics_.at(kPoseTopic),
+                              [this, from_agent, put](const wire::Pose& w, const Sender& sender) {
+                                protocol::Pose m;
+                                if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+                                if (!from_agent(m.agent, sender))
+                                  return std::string("wrong sender");
+                                auto& last = last_pose_step_[m.agent];
+                                last = std::max(last, m.step);
+                                note_progress(m.agent, m.step, -1);
+                                return put(std::move(m));
+                              });
   };
 
   switch (role) {
@@ -335,20 +349,20 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       pose_reader();
       io.add_reader<wire::Iterate>(
           kConsensusTopic, io.topics_.at(kConsensusTopic),
-          [this, from_agent, put](const wire::Iterate& w, const std::string& sender) {
+          [this, from_agent, put](const wire::Iterate& w, const Sender& sender) {
             protocol::Iterate m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(kConsensusTopic, m.agent, sender)) return std::string("wrong sender");
+            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
             note_progress(m.agent, m.step, m.round);
-            return put(m);
+            return put(std::move(m));
           });
       io.add_reader<wire::RoleAnnouncement>(
           kRoleTopic, io.topics_.at(kRoleTopic),
-          [this, from_agent, put](const wire::RoleAnnouncement& w, const std::string& sender) {
+          [this, from_agent, put](const wire::RoleAnnouncement& w, const Sender& sender) {
             protocol::RoleAnnouncement m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(kRoleTopic, m.agent, sender)) return std::string("wrong sender");
-            return put(m);
+            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+            return put(std::move(m));
           });
       // The leader's commands, filtered on the recipient before delivery: this reader never
       // holds another agent's command.
@@ -358,15 +372,15 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
           kRecipientFilterClass);
       if (mine == nullptr) throw std::runtime_error("could not create the leader content filter");
       io.add_reader<wire::LeaderCommand>(
-          kLeaderTopic, mine, [this, put](const wire::LeaderCommand& w, const std::string& sender) {
+          kLeaderTopic, mine, [this, put](const wire::LeaderCommand& w, const Sender& sender) {
             protocol::LeaderCommand m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!accept_sender(kLeaderTopic, sender, participant_name(Role::leader))) {
+            if (!accept_sender(kLeaderTopic, sender.name, participant_name(Role::leader))) {
               return std::string("wrong sender");
             }
             if (m.recipient != id_)
               return std::string("addressed to agent ") + std::to_string(m.recipient);
-            return put(m);
+            return put(std::move(m));
           });
       break;
     }
@@ -377,8 +391,8 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       // The monitor's progress, to pace the swarm (see LeaderRunner::set_gate).
       io.add_reader<wire::GlobalMap>(
           kMapTopic, io.topics_.at(kMapTopic),
-          [this](const wire::GlobalMap& w, const std::string& sender) {
-            if (!accept_sender(kMapTopic, sender, participant_name(Role::monitor))) {
+          [this](const wire::GlobalMap& w, const Sender& sender) {
+            if (!accept_sender(kMapTopic, sender.name, participant_name(Role::monitor))) {
               return std::string("wrong sender");
             }
             if (w.step() < 0 || w.step() >= limits_.steps) return std::string("step out of range");
@@ -392,29 +406,29 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       pose_reader();
       io.add_reader<wire::LeaderState>(
           kLeaderStateTopic, io.topics_.at(kLeaderStateTopic),
-          [this, put](const wire::LeaderState& w, const std::string& sender) {
+          [this, put](const wire::LeaderState& w, const Sender& sender) {
             protocol::LeaderState m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!accept_sender(kLeaderStateTopic, sender, participant_name(Role::leader))) {
+            if (!accept_sender(kLeaderStateTopic, sender.name, participant_name(Role::leader))) {
               return std::string("wrong sender");
             }
-            return put(m);
+            return put(std::move(m));
           });
       io.add_reader<wire::MeasurementReport>(
           kMeasurementTopic, io.topics_.at(kMeasurementTopic),
-          [this, from_agent, put](const wire::MeasurementReport& w, const std::string& sender) {
+          [this, from_agent, put](const wire::MeasurementReport& w, const Sender& sender) {
             protocol::MeasurementReport m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(kMeasurementTopic, m.agent, sender)) return std::string("wrong sender");
-            return put(m);
+            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+            return put(std::move(m));
           });
       io.add_reader<wire::EstimateReport>(
           kEstimateTopic, io.topics_.at(kEstimateTopic),
-          [this, from_agent, put](const wire::EstimateReport& w, const std::string& sender) {
+          [this, from_agent, put](const wire::EstimateReport& w, const Sender& sender) {
             protocol::EstimateReport m;
             if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(kEstimateTopic, m.agent, sender)) return std::string("wrong sender");
-            return put(m);
+            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+            return put(std::move(m));
           });
       break;
   }

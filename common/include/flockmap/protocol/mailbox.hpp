@@ -26,6 +26,19 @@ class Mailbox {
   bool put(const EstimateReport& m) {
     return insert(estimates_, std::make_pair(m.step, m.agent), m);
   }
+  // The same, taking over the cells of a message the caller no longer needs.
+  bool put(Iterate&& m) {
+    const auto key = std::make_tuple(m.step, m.round, m.agent);
+    return insert(iterates_, key, std::move(m));
+  }
+  bool put(MeasurementReport&& m) {
+    const auto key = std::make_pair(m.step, m.agent);
+    return insert(measurements_, key, std::move(m));
+  }
+  bool put(EstimateReport&& m) {
+    const auto key = std::make_pair(m.step, m.agent);
+    return insert(estimates_, key, std::move(m));
+  }
 
   const Pose* pose(AgentId a, Step s) const { return find(poses_, std::make_pair(s, a)); }
   const Iterate* iterate(AgentId a, Step s, int round) const {
@@ -49,8 +62,8 @@ class Mailbox {
 
  private:
   template <class Map, class Key, class Value>
-  bool insert(Map& map, const Key& key, const Value& v) {
-    if (!map.emplace(key, v).second) {
+  bool insert(Map& map, const Key& key, Value&& v) {
+    if (!map.emplace(key, std::forward<Value>(v)).second) {
       ++duplicates_;
       return false;
     }
