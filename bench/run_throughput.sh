@@ -114,6 +114,33 @@ if [ "$with_floor" = 1 ]; then
     -lfastrtps -lfastcdr -pthread
 fi
 
+# sample_sizes RUN_DIR: the mean serialized size (bytes, CDR with encapsulation, what the floor's
+# --bytes means) of a pose and of a consensus iterate the agents of that run sent.
+sample_sizes() {
+  python3 - "$1/logs" <<'PY'
+import json, os, sys
+sent, size = {}, {}
+for f in os.listdir(sys.argv[1]):
+    if f.startswith("agent-") and f.endswith(".stats.json"):
+        for t, v in json.load(open(os.path.join(sys.argv[1], f)))["topics"].items():
+            sent[t] = sent.get(t, 0) + v["sent"]
+            size[t] = size.get(t, 0) + v.get("bytes_sent", 0)
+mean = lambda t: round(size.get(t, 0) / sent[t]) if sent.get(t) else 0
+print(mean("flockmap/pose"), mean("flockmap/consensus"))
+PY
+}
+
+# run_floor N SIZES...: the floor for N processes at each sample size (bytes).
+run_floor() {
+  local n=$1
+  shift
+  echo "# floor: $n processes, samples of $* bytes ..."
+  FLOOR_BIN=$work/floor FLOOR_CSV=$work/floor.csv \
+    "$root/bench/floor/run_floor.sh" -n "$n" -b "$*" -d "$floor_domain" \
+    >>"$work/floor-$n.txt" 2>&1 || cat "$work/floor-$n.txt" >&2
+  floor_domain=$((floor_domain + $#))
+}
+
 for n in $counts; do
   for ((k = 0; k < repeats; k++)); do
     echo "# flockmap run: $n agents, $steps steps (run $((k + 1))/$repeats) ..."
@@ -122,17 +149,19 @@ for n in $counts; do
     run_system short "$n" "$work/run-$n-$short_steps-$k" --scenario "$work/steps-$short_steps.yaml"
   done
   if [ "$with_floor" = 1 ]; then
-    echo "# floor: $n processes, 68 B / 1.2 KB / 3 KB samples ..."
-    FLOOR_BIN=$work/floor FLOOR_CSV=$work/floor.csv \
-      "$root/bench/floor/run_floor.sh" -n "$n" -b "68 1200 3072" -d "$floor_domain" \
-      >"$work/floor-$n.txt" 2>&1 || cat "$work/floor-$n.txt" >&2
-    floor_domain=$((floor_domain + 3))
+    # SYSTEM.md's reference sizes, and the sizes this run's agents actually sent.
+    read -r pose_b iter_b < <(sample_sizes "$work/run-$n-$steps-0")
+    run_floor "$n" 68 1200 3072 "$pose_b" "$iter_b"
   fi
 done
 
 if [ "$paper" = 1 ]; then
   echo "# flockmap run: the full paper scenario (built-in, 7 agents) ..."
   run_system paper 7 "$work/run-paper"
+  if [ "$with_floor" = 1 ]; then
+    read -r pose_b iter_b < <(sample_sizes "$work/run-paper")
+    run_floor 7 "$pose_b" "$iter_b"
+  fi
 fi
 
 echo "# load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -160,11 +189,15 @@ def load(r):
     # Whether every agent ran to its last step, and whom the agents themselves dropped (the
     # monitor's drops also count agents that left after finishing; see "at_end" below).
     finished, agent_lost, agent_timeouts, delivered, poses, others = 0, set(), 0, 0, set(), []
+    sent, size = {}, {}
     for f in os.listdir(logs):
         if f.endswith(".stats.json"):
             st = json.load(open(os.path.join(logs, f)))
             delivered += sum(t["received"] for t in st["topics"].values())
             if f.startswith("agent-"):
+                for t, v in st["topics"].items():
+                    sent[t] = sent.get(t, 0) + v["sent"]
+                    size[t] = size.get(t, 0) + v.get("bytes_sent", 0)
                 finished += st.get("result") == "finished"
                 if st.get("result") != "finished":
                     others.append(f"{f.split('.')[0]}: {st.get('result')} after "
@@ -172,7 +205,9 @@ def load(r):
                 poses.add(st["topics"].get("flockmap/pose", {}).get("sent", 0))  # one a step
                 agent_lost.update(x["agent"] for x in st.get("lost_agents", []))
                 agent_timeouts += int(st.get("timeouts", 0))
-    r.update(finished=finished, agent_lost=sorted(agent_lost), partial=False, others=others)
+    mean = lambda t: round(size.get(t, 0) / sent[t]) if sent.get(t) else 0
+    r.update(finished=finished, agent_lost=sorted(agent_lost), partial=False, others=others,
+             pose_bytes=mean("flockmap/pose"), iter_bytes=mean("flockmap/consensus"))
     if os.path.exists(m_path):
         m = json.load(open(m_path))
         steps, iters = int(m["steps"]), int(m["consensus_iterations"])
@@ -277,16 +312,24 @@ if floor:
               f"{f(1200, 'mean'):>9.3f} {f(3072, 'median'):>7.3f} {f(3072, 'mean'):>7.3f} "
               f"{ref.get(n, float('nan')):>14.1f} {f(3072, 'cpu_per'):>12.1f}")
     print()
-    print("system against floor: the floor's cost of the same rounds = (steps x 68 B round + "
-          "consensus rounds x 3 KB round) / rounds, from floor means")
-    print(f"{'agents':>6} {'system ms/rd':>12} {'marginal':>9} {'floor ms/rd':>11} "
-          f"{'ratio (wall)':>12} {'ratio (marginal)':>16}")
+    print("system against floor: the floor's cost of the same rounds = (steps x pose round + "
+          "consensus rounds x iterate round) / rounds,\n from floor means at the mean sizes the "
+          "run's agents sent (pose_B, iter_B); beside it the same with\n SYSTEM.md's 68 B and 3 KB")
+    print(f"{'agents':>6} {'pose_B':>6} {'iter_B':>6} {'system ms/rd':>12} {'marginal':>9} "
+          f"{'floor ms/rd':>11} {'ratio (wall)':>12} {'ratio (marginal)':>16} {'(68 B/3 KB floor)':>17}")
+
+    def floor_of(n, r, pose_b, iter_b):
+        if (n, pose_b) not in floor or (n, iter_b) not in floor:
+            return float("nan")
+        return (r["steps"] * floor[(n, pose_b)]["mean"] +
+                r["sensing"] * r["iters"] * floor[(n, iter_b)]["mean"]) / r["rounds"]
+
     for n, (r, marg) in rows.items():
-        if (n, 68) not in floor or (n, 3072) not in floor:
-            continue
-        fl = (r["steps"] * floor[(n, 68)]["mean"] + r["sensing"] * r["iters"] * floor[(n, 3072)]["mean"]) / r["rounds"]
+        fl = floor_of(n, r, r["pose_bytes"], r["iter_bytes"])
+        ref_fl = floor_of(n, r, 68, 3072)
         ms = 1e3 * r["wall"] / r["rounds"]
-        print(f"{n:>6} {ms:>12.3f} {marg:>9.3f} {fl:>11.3f} {ms / fl:>12.2f} {marg / fl:>16.2f}")
+        print(f"{n:>6} {r['pose_bytes']:>6} {r['iter_bytes']:>6} {ms:>12.3f} {marg:>9.3f} "
+              f"{fl:>11.3f} {ms / fl:>12.2f} {marg / fl:>16.2f} {marg / ref_fl:>17.2f}")
 
 paper = [r for r in results if r["label"] == "paper"]
 if paper:
@@ -304,6 +347,11 @@ if paper:
               f"{1e3 * r['wall'] / r['rounds']:.3f} ms/round, {r['steps'] / r['wall']:.0f} steps/s, "
               f"drops {r['drops']} ({r['at_end']} at the end), {r['finished']}/7 agents finished, "
               f"exit {r['rc']}")
+        if floor:
+            fl = floor_of(7, r, r["pose_bytes"], r["iter_bytes"])
+            print(f"  mean samples: pose {r['pose_bytes']} B, iterate {r['iter_bytes']} B; the floor "
+                  f"of the same rounds at those sizes {fl:.3f} ms/round: ratio "
+                  f"{1e3 * r['wall'] / r['rounds'] / fl:.2f} (start-up included)")
     else:
         print(f"full paper scenario, 7 agents: did not complete (exit {r['rc']}); see its log")
 PY

@@ -61,7 +61,10 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   j["participant"] = dds::participant_name(bus.role(), bus.id());
   j["result"] = dds::describe(result);
   for (const auto& [topic, k] : bus.counters()) {
-    j["topics"][topic] = {{"sent", k.sent}, {"received", k.received}, {"rejected", k.rejected}};
+    j["topics"][topic] = {{"sent", k.sent},
+                          {"received", k.received},
+                          {"rejected", k.rejected},
+                          {"bytes_sent", k.bytes_sent}};
   }
   j["duplicates"] = bus.duplicates();
   j["timeouts"] = stats.timeouts;

@@ -22,7 +22,8 @@ using namespace flockmap;
 // Publishes the global map whenever the agents' fused maps come in, and at the last step.
 class MapPublisher final : public monitor::StepSink {
  public:
-  MapPublisher(const monitor::MonitorNode& node, flockmap::dds::DdsBus& bus, const protocol::Schedule& sch)
+  MapPublisher(const monitor::MonitorNode& node, flockmap::dds::DdsBus& bus,
+               const protocol::Schedule& sch)
       : node_(node), bus_(bus), schedule_(sch) {}
   void on_step(const std::vector<protocol::Pose>& /*poses*/, const protocol::LeaderState& /*l*/,
                const monitor::SeriesRow& row) override {
@@ -54,7 +55,8 @@ class MapPublisher final : public monitor::StepSink {
 // Progress lines on stdout for `flockmap run` (and people), and what the run lost and when.
 class Journal final : public monitor::StepSink {
  public:
-  Journal(core::Step total, int agents) : total_(total), every_(std::max<core::Step>(1, total / 200)) {
+  Journal(core::Step total, int agents)
+      : total_(total), every_(std::max<core::Step>(1, total / 200)) {
     for (core::AgentId a = 0; a < agents; ++a) present_.insert(a);
   }
   void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& leader,
@@ -143,12 +145,14 @@ int main(int argc, char** argv) {
     flockmap::dds::LoopStats stats;
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats);
     writer.close();
-    if (result != flockmap::dds::LoopResult::finished) return app::exit_status(result, "flockmap-monitor");
+    if (result != flockmap::dds::LoopResult::finished)
+      return app::exit_status(result, "flockmap-monitor");
 
     writer.write_map(node);
     nlohmann::json m = monitor::metrics_json(s, node.summary());
     m["mode"] = "run";
-    m["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    m["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     auto held = bus.lock();
     nlohmann::json lost = nlohmann::json::array();
     for (const auto& [agent, reason] : bus.losses()) {
@@ -168,7 +172,10 @@ int main(int argc, char** argv) {
     nlohmann::json topics = nlohmann::json::object();
     std::uint64_t rejected = 0;
     for (const auto& [topic, k] : bus.counters()) {
-      topics[topic] = {{"sent", k.sent}, {"received", k.received}, {"rejected", k.rejected}};
+      topics[topic] = {{"sent", k.sent},
+                       {"received", k.received},
+                       {"rejected", k.rejected},
+                       {"bytes_sent", k.bytes_sent}};
       rejected += k.rejected;
     }
     m["dds_topics"] = topics;

@@ -125,11 +125,17 @@ class DdsBus::Impl {
 
   template <class Wire>
   void write(const std::string& topic, const Wire& w);
+  void count_bytes(const std::string& topic, std::size_t bytes) {
+    std::lock_guard<std::mutex> held(bus_.mutex_);
+    bus_.counters_[topic].bytes_sent += bytes;
+  }
   // Converts and writes, through one wire object per type and thread (see to_wire()).
   template <class Msg>
   void send(const std::string& topic, const Msg& m) {
-    static thread_local typename WireOf<Msg>::type w;
+    using Wire = typename WireOf<Msg>::type;
+    static thread_local Wire w;
     to_wire(m, w);
+    count_bytes(topic, Wire::getCdrSerializedSize(w) + 4);
     write(topic, w);
   }
 
@@ -575,7 +581,10 @@ void DdsBus::publish(const protocol::EstimateReport& m) { post(kEstimateTopic, m
 
 void DdsBus::publish_map(const wire::GlobalMap& m) {
   ++counters_[kMapTopic].sent;
-  outbox_.emplace_back([this, m] { impl_->write(kMapTopic, m); });
+  outbox_.emplace_back([this, m] {
+    impl_->count_bytes(kMapTopic, wire::GlobalMap::getCdrSerializedSize(m) + 4);
+    impl_->write(kMapTopic, m);
+  });
 }
 
 void DdsBus::flush() {

@@ -27,8 +27,9 @@ std::string participant_name(Role role, core::AgentId id = 0);
 /// Samples per topic as this process saw them.
 struct TopicCounters {
   std::uint64_t sent = 0;
-  std::uint64_t received = 0;  ///< delivered by the DataReader, before any check of ours
-  std::uint64_t rejected = 0;  ///< malformed, from the wrong sender, or a duplicate
+  std::uint64_t received = 0;    ///< delivered by the DataReader, before any check of ours
+  std::uint64_t rejected = 0;    ///< malformed, from the wrong sender, or a duplicate
+  std::uint64_t bytes_sent = 0;  ///< serialized size of what was sent (CDR, encapsulation included)
 };
 
 /// The lock-step protocol over Fast DDS: one participant per process, one topic per message
