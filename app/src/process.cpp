@@ -37,6 +37,7 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
   c.limits.cells = c.scenario.make_grid().size();
   c.limits.rounds = schedule.rounds;
   c.limits.steps = schedule.steps;
+  c.limits.track_every = schedule.estimate_every;
   return c;
 }
 

@@ -8,8 +8,17 @@
 namespace flockmap::leader {
 
 LeaderRunner::LeaderRunner(protocol::Bus& bus, core::SweepPath path,
-                           const protocol::Schedule& schedule, double dt)
-    : bus_(bus), path_(std::move(path)), schedule_(schedule), dt_(dt) {}
+                           const protocol::Schedule& schedule, double dt, int lookahead)
+    : bus_(bus),
+      path_(std::move(path)),
+      schedule_(schedule),
+      dt_(dt),
+      lookahead_(std::max(0, lookahead)) {}
+
+void LeaderRunner::send(core::AgentId a, core::Step s) {
+  const core::Target target = path_.target_at(s, dt_);
+  bus_.publish(protocol::LeaderCommand{a, s, target.q, target.p});
+}
 
 bool LeaderRunner::poll() {
   bool progressed = false;
@@ -66,23 +75,23 @@ bool LeaderRunner::advance() {
     informed_ = std::move(kept);
   }
 
-  // Commands of step t went ahead to the agents informed at t-1 (below); only a newly chosen
-  // agent still needs its own.
+  // Commands up to step sent_through_ went ahead already to the agents in sent_to_ (below);
+  // one chosen since gets those it has not had.
   for (core::AgentId a : informed_) {
-    if (!std::binary_search(sent_ahead_.begin(), sent_ahead_.end(), a)) {
-      bus_.publish(protocol::LeaderCommand{a, t, target.q, target.p});
-    }
+    if (std::binary_search(sent_to_.begin(), sent_to_.end(), a)) continue;
+    for (core::Step s = t; s <= std::max(t, sent_through_); ++s) send(a, s);
   }
-  // The target of step t+1 does not depend on anything the agents do, so send it now: an
-  // informed agent then finds its command waiting instead of waiting a round trip through
-  // the leader every step. (Who is informed at t+1 can change only if an agent is lost; a
-  // replacement gets its command at t+1, above.)
-  sent_ahead_.clear();
-  if (t + 1 < schedule_.steps) {
-    const core::Target next = path_.target_at(t + 1, dt_);
-    for (core::AgentId a : informed_) bus_.publish(protocol::LeaderCommand{a, t + 1, next.q, next.p});
-    sent_ahead_ = informed_;
+  // The target does not depend on anything the agents do, so the commands of the next
+  // `lookahead_` steps go now: an informed agent finds its command waiting instead of waiting
+  // for the leader, which may itself be behind (it sees the agents' poses late, in tracks).
+  // Who is informed then can change only if an agent is lost; a replacement gets its
+  // commands above.
+  const core::Step through = std::min<core::Step>(t + lookahead_, schedule_.steps - 1);
+  for (core::Step s = std::max(t, sent_through_) + 1; s <= through; ++s) {
+    for (core::AgentId a : informed_) send(a, s);
   }
+  sent_through_ = std::max({sent_through_, through, t});
+  sent_to_ = informed_;
   bus_.publish(protocol::LeaderState{t, target.q, target.p, informed_, path_.progress_at(t, dt_)});
   bus_.release_before(t);
   ++step_;

@@ -25,7 +25,10 @@ int main(int argc, char** argv) {
     const auto& stop = app::stop_requested();
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::leader, 0, c.limits);
     const protocol::Schedule schedule = scenario::make_schedule(s);
-    leader::LeaderRunner runner(bus, s.make_path(), schedule, s.dt);
+    // It sees the agents' poses in tracks (up to track_every steps late): its commands go
+    // that far ahead and more.
+    leader::LeaderRunner runner(bus, s.make_path(), schedule, s.dt,
+                                flockmap::dds::leader_lookahead(c.limits));
     // The monitor publishes its map every estimate_every steps; keep the swarm within
     // kMonitorLag steps of it, so that it never falls out of a topic's history.
     runner.set_gate([&bus, &schedule](core::Step t) {

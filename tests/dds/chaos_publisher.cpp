@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   };
   using namespace flockmap::dds;
   make(kPoseTopic, new wire::PosePubSubType());
+  make(kTrackTopic, new wire::PoseTrackPubSubType());
   make(kConsensusTopic, new wire::IteratePubSubType());
   make(kLeaderTopic, new wire::LeaderCommandPubSubType());
   make(kRoleTopic, new wire::RoleAnnouncementPubSubType());
@@ -101,6 +102,21 @@ int main(int argc, char** argv) {
         m.q(vec(x, 1.0));
         m.p(vec(0.0, std::isnan(x) ? kNaN : 0.0));
         w[kPoseTopic]->write(&m);
+        ++sent;
+      }
+    }
+    {  // tracks: mismatched lengths, empty, too long, NaN, past the last step, forgery
+      for (int variant = 0; variant < 6; ++variant) {
+        wire::PoseTrack m;
+        m.agent(a);
+        m.first_step(variant == 4 ? 1'000'000'000'000LL : step);
+        const std::size_t n = variant == 1 ? 0 : variant == 2 ? 1000 : 3;
+        m.x(std::vector<double>(n, variant == 3 ? kNaN : 0.0));
+        m.y(std::vector<double>(n, 1.0));
+        m.vx(std::vector<double>(variant == 0 ? 1 : n, 0.0));
+        m.vy(std::vector<double>(n, 0.0));
+        m.informed(std::vector<bool>(n, false));
+        w[kTrackTopic]->write(&m);
         ++sent;
       }
     }

@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
       const auto& m = listener.map;
       std::size_t known = 0;
       for (double v : m.estimate()) known += std::isnan(v) ? 0 : 1;
-      const bool sane = m.version() == 1 && m.nx() > 0 && m.ny() > 0 &&
+      const bool sane = m.version() == flockmap::wire::PROTOCOL_VERSION && m.nx() > 0 &&
+                        m.ny() > 0 &&
                         m.estimate().size() == static_cast<std::size_t>(m.nx()) * m.ny() &&
                         m.confidence().size() == m.estimate().size();
       std::printf("map step=%lld steps=%lld nx=%d ny=%d known=%zu coverage=%.6f sane=%d\n",

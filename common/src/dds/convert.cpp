@@ -237,4 +237,54 @@ std::string from_wire(const wire::EstimateReport& w, const Limits& l,
   return "";
 }
 
+void to_wire(const std::vector<protocol::Pose>& track, wire::PoseTrack& out) {
+  out.agent(track.front().agent);
+  out.first_step(track.front().step);
+  const std::size_t n = track.size();
+  for (auto* v : {&out.x(), &out.y(), &out.vx(), &out.vy()}) v->resize(n);
+  out.informed().resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.x()[i] = track[i].q.x();
+    out.y()[i] = track[i].q.y();
+    out.vx()[i] = track[i].p.x();
+    out.vy()[i] = track[i].p.y();
+    out.informed()[i] = track[i].informed;
+  }
+}
+
+std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<protocol::Pose>& out) {
+  const std::size_t n = w.x().size();
+  for (const auto* v : {&w.y(), &w.vx(), &w.vy()}) {
+    if (v->size() != n) {
+      return "sequences of mismatched length (" + std::to_string(n) + " and " +
+             std::to_string(v->size()) + " values)";
+    }
+  }
+  if (w.informed().size() != n) {
+    return "sequences of mismatched length (" + std::to_string(n) + " poses, " +
+           std::to_string(w.informed().size()) + " flags)";
+  }
+  if (n == 0 || n > static_cast<std::size_t>(l.track_every)) {
+    return "a track of " + std::to_string(n) + " poses (1 to " + std::to_string(l.track_every) +
+           ")";
+  }
+  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.first_step(), l),
+                                  check_step(w.first_step() + static_cast<std::int64_t>(n) - 1, l));
+  if (!why.empty()) return why;
+  for (const auto* v : {&w.x(), &w.y(), &w.vx(), &w.vy()}) {
+    for (double d : *v) {
+      if (!std::isfinite(d)) return "position or velocity not finite";
+    }
+  }
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i] = {w.agent(),
+              w.first_step() + static_cast<core::Step>(i),
+              {w.x()[i], w.y()[i]},
+              {w.vx()[i], w.vy()[i]},
+              w.informed()[i]};
+  }
+  return "";
+}
+
 }  // namespace flockmap::dds

@@ -125,6 +125,12 @@ class DdsBus::Impl {
 
   template <class Wire>
   void write(const std::string& topic, const Wire& w);
+  void send_track(const std::vector<protocol::Pose>& track) {
+    static thread_local wire::PoseTrack w;
+    to_wire(track, w);
+    count_bytes(kTrackTopic, wire::PoseTrack::getCdrSerializedSize(w) + 4);
+    write(kTrackTopic, w);
+  }
   void count_bytes(const std::string& topic, std::size_t bytes) {
     std::lock_guard<std::mutex> held(bus_.mutex_);
     bus_.counters_[topic].bytes_sent += bytes;
@@ -245,6 +251,7 @@ DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
     throw std::runtime_error("could not create the DDS publisher or subscriber");
   }
   topic<wire::PosePubSubType>(kPoseTopic);
+  topic<wire::PoseTrackPubSubType>(kTrackTopic);
   topic<wire::IteratePubSubType>(kConsensusTopic);
   topic<wire::LeaderCommandPubSubType>(kLeaderTopic);
   topic<wire::RoleAnnouncementPubSubType>(kRoleTopic);
@@ -346,10 +353,29 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
                               });
   };
 
+  // Poses in tracks, a few steps at a time: what the leader and the monitor read, so that
+  // they keep out of the agents' every-step pose exchange.
+  auto track_reader = [&]() {
+    io.add_reader<wire::PoseTrack>(
+        kTrackTopic, io.topics_.at(kTrackTopic),
+        [this, from_agent](const wire::PoseTrack& w, const Sender& sender) {
+          static thread_local std::vector<protocol::Pose> track;
+          if (auto why = from_wire(w, limits_, track); !why.empty()) return why;
+          const core::AgentId a = track.front().agent;
+          if (!from_agent(a, sender)) return std::string("wrong sender");
+          auto& last = last_pose_step_[a];
+          last = std::max(last, track.back().step);
+          note_progress(a, track.back().step, -1);
+          int duplicates = 0;
+          for (const protocol::Pose& m : track) duplicates += mailbox_.put(m) ? 0 : 1;
+          return duplicates == 0 ? std::string() : std::string("duplicate sample");
+        });
+  };
+
   switch (role) {
     case Role::agent: {
-      for (const char* t :
-           {kPoseTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic, kEstimateTopic}) {
+      for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic,
+                            kEstimateTopic}) {
         io.add_writer(t);
       }
       pose_reader();
@@ -393,7 +419,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
     case Role::leader:
       io.add_writer(kLeaderTopic);
       io.add_writer(kLeaderStateTopic);
-      pose_reader();
+      track_reader();
       // The monitor's progress, to pace the swarm (see LeaderRunner::set_gate).
       io.add_reader<wire::GlobalMap>(
           kMapTopic, io.topics_.at(kMapTopic),
@@ -409,7 +435,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
     case Role::monitor:
     case Role::tool:
       if (role == Role::monitor) io.add_writer(kMapTopic);
-      pose_reader();
+      track_reader();
       io.add_reader<wire::LeaderState>(
           kLeaderStateTopic, io.topics_.at(kLeaderStateTopic),
           [this, put](const wire::LeaderState& w, const Sender& sender) {
@@ -569,7 +595,16 @@ void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
   outbox_.emplace_back([this, topic, m] { impl_->send(topic, m); });
 }
 
-void DdsBus::publish(const protocol::Pose& m) { post(kPoseTopic, m, true); }
+void DdsBus::publish(const protocol::Pose& m) {
+  post(kPoseTopic, m, true);
+  // And, every few steps, the poses since the last track, for the monitor (see PoseTrack).
+  track_.push_back(m);
+  if (m.step % std::max(1, limits_.track_every) == 0 || m.step >= limits_.steps - 1) {
+    ++counters_[kTrackTopic].sent;
+    outbox_.emplace_back([this, track = std::move(track_)] { impl_->send_track(track); });
+    track_.clear();
+  }
+}
 void DdsBus::publish(const protocol::Iterate& m) { post(kConsensusTopic, m, role_ == Role::agent); }
 void DdsBus::publish(const protocol::LeaderCommand& m) { post(kLeaderTopic, m, false); }
 void DdsBus::publish(const protocol::RoleAnnouncement& m) {

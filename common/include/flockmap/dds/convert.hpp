@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "flockmap.h"  // generated from idl/flockmap.idl
 #include "flockmap/protocol/messages.hpp"
@@ -16,6 +17,7 @@ struct Limits {
   int cells = 0;         ///< cell ids 0 .. cells-1
   int rounds = 0;        ///< consensus rounds 0 .. rounds-1
   core::Step steps = 0;  ///< steps 0 .. steps-1
+  int track_every = 1;   ///< agents send a PoseTrack every this many steps (its longest)
 };
 
 /// Each fills `out` (every field, so an object can be reused). The generated constructors of
@@ -28,24 +30,40 @@ void to_wire(const protocol::RoleAnnouncement& m, wire::RoleAnnouncement& out);
 void to_wire(const protocol::LeaderState& m, wire::LeaderState& out);
 void to_wire(const protocol::MeasurementReport& m, wire::MeasurementReport& out);
 void to_wire(const protocol::EstimateReport& m, wire::EstimateReport& out);
+/// A track: one agent's poses of consecutive steps. @pre !track.empty().
+void to_wire(const std::vector<protocol::Pose>& track, wire::PoseTrack& out);
 
 /// The wire type of a protocol message.
 template <class Msg>
 struct WireOf;
 template <>
-struct WireOf<protocol::Pose> { using type = wire::Pose; };
+struct WireOf<protocol::Pose> {
+  using type = wire::Pose;
+};
 template <>
-struct WireOf<protocol::Iterate> { using type = wire::Iterate; };
+struct WireOf<protocol::Iterate> {
+  using type = wire::Iterate;
+};
 template <>
-struct WireOf<protocol::LeaderCommand> { using type = wire::LeaderCommand; };
+struct WireOf<protocol::LeaderCommand> {
+  using type = wire::LeaderCommand;
+};
 template <>
-struct WireOf<protocol::RoleAnnouncement> { using type = wire::RoleAnnouncement; };
+struct WireOf<protocol::RoleAnnouncement> {
+  using type = wire::RoleAnnouncement;
+};
 template <>
-struct WireOf<protocol::LeaderState> { using type = wire::LeaderState; };
+struct WireOf<protocol::LeaderState> {
+  using type = wire::LeaderState;
+};
 template <>
-struct WireOf<protocol::MeasurementReport> { using type = wire::MeasurementReport; };
+struct WireOf<protocol::MeasurementReport> {
+  using type = wire::MeasurementReport;
+};
 template <>
-struct WireOf<protocol::EstimateReport> { using type = wire::EstimateReport; };
+struct WireOf<protocol::EstimateReport> {
+  using type = wire::EstimateReport;
+};
 
 /// Each returns "" and fills `out`, or returns why the sample is malformed.
 std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out);
@@ -58,5 +76,6 @@ std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
                       protocol::MeasurementReport& out);
 std::string from_wire(const wire::EstimateReport& w, const Limits& l,
                       protocol::EstimateReport& out);
+std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<protocol::Pose>& out);
 
 }  // namespace flockmap::dds

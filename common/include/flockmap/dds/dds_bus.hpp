@@ -149,6 +149,7 @@ class DdsBus final : public protocol::Bus {
   std::map<std::string, TopicCounters> counters_;
   std::map<std::string, std::uint64_t> reject_reasons_logged_;
   std::vector<std::function<void()>> outbox_;
+  std::vector<protocol::Pose> track_;  ///< own poses not yet sent in a track
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <string>
 
 #include "flockmap/dds/convert.hpp"
@@ -8,6 +9,7 @@
 namespace flockmap::dds {
 
 inline constexpr const char* kPoseTopic = "flockmap/pose";
+inline constexpr const char* kTrackTopic = "flockmap/track";
 inline constexpr const char* kConsensusTopic = "flockmap/consensus";
 inline constexpr const char* kLeaderTopic = "flockmap/leader";
 inline constexpr const char* kRoleTopic = "flockmap/role";
@@ -19,6 +21,10 @@ inline constexpr const char* kMapTopic = "flockmap/map";
 /// How many steps the leader lets the swarm run ahead of the monitor's last published map
 /// (the monitor takes no part in the lock-step, and a history it falls out of is lost to it).
 inline constexpr int kMonitorLag = 40;
+
+/// How many steps ahead the leader sends its commands: it sees the agents' poses in tracks,
+/// up to track_every steps after the agents sent them, and they must not wait for it.
+inline int leader_lookahead(const Limits& l) { return 2 * std::max(1, l.track_every) + 1; }
 
 /// Every topic is RELIABLE and KEEP_LAST; this is what differs.
 struct QosPlan {
@@ -36,13 +42,18 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
   QosPlan p;
   p.reader_instances = instances;
   if (topic == kPoseTopic) {
-    p.depth = kMonitorLag + 24;  // the monitor may be that far behind
+    p.depth = 16;  // agents and leader keep within a step of each other; a tool gets 16
+  } else if (topic == kTrackTopic) {
+    // The monitor may be kMonitorLag steps behind; a restarted one catches up from here.
+    p.depth = (kMonitorLag + 24) / std::max(1, l.track_every) + 8;
   } else if (topic == kRoleTopic) {
     p.depth = 8;
   } else if (topic == kConsensusTopic) {
     p.depth = 2 * l.rounds + 8;
   } else if (topic == kLeaderTopic) {
-    p.depth = 8;
+    // A burst of lookahead commands per recipient must fit (KEEP_LAST would replace one not
+    // yet acknowledged).
+    p.depth = 2 * leader_lookahead(l) + 8;
     p.writer_instances = l.agents;
   } else if (topic == kLeaderStateTopic) {
     p.depth = kMonitorLag + 24;

@@ -14,9 +14,11 @@ namespace flockmap::leader {
 /// agent is lost) and sends the target to those agents only. Non-blocking, like AgentRunner.
 class LeaderRunner {
  public:
-  /// @pre bus outlives the runner.
+  /// @pre bus outlives the runner. `lookahead`: at step t the commands of steps up to
+  /// t + lookahead go out (the path does not depend on the agents), so that informed agents
+  /// do not wait for a leader that sees their poses late.
   LeaderRunner(protocol::Bus& bus, core::SweepPath path, const protocol::Schedule& schedule,
-               double dt);
+               double dt, int lookahead = 1);
 
   /// May the leader start step t? (Default: always.) A process paces the swarm to its
   /// monitor with this: informed agents wait for the leader's command every step, and the
@@ -37,6 +39,7 @@ class LeaderRunner {
 
  private:
   bool advance();
+  void send(core::AgentId a, core::Step s);
 
   protocol::Bus& bus_;
   core::SweepPath path_;
@@ -46,7 +49,9 @@ class LeaderRunner {
   std::vector<core::AgentId> informed_;
   int replacements_ = 0;
   std::vector<core::AgentId> waiting_for_;
-  std::vector<core::AgentId> sent_ahead_;  ///< sorted: got the next step's command already
+  int lookahead_;
+  core::Step sent_through_ = -1;        ///< commands went out up to this step
+  std::vector<core::AgentId> sent_to_;  ///< sorted: to these agents
   std::function<bool(core::Step)> gate_;
   bool gated_ = false;
 };
