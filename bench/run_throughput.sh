@@ -79,7 +79,8 @@ done
 
 results=$work/results.jsonl
 domain=10        # each `flockmap run` its own domain: 10, 11, ...
-floor_domain=100 # the floor's runs: 100, 101, ... (three per agent count)
+floor_domain=100 # the floor's runs: 100, 101, ... (one per case and repeat)
+floor_repeats=3  # each floor case is run this often; the median counts (it varies by 10-20 %)
 
 # run_system LABEL AGENTS OUT [flockmap run options...]: one `flockmap run`, its wall time and
 # the CPU time of the whole process tree (the launcher reaps every child), as a JSON line.
@@ -136,9 +137,9 @@ run_floor() {
   shift
   echo "# floor: $n processes, samples of $* bytes ..."
   FLOOR_BIN=$work/floor FLOOR_CSV=$work/floor.csv \
-    "$root/bench/floor/run_floor.sh" -n "$n" -b "$*" -d "$floor_domain" \
+    "$root/bench/floor/run_floor.sh" -n "$n" -b "$*" -d "$floor_domain" -k "$floor_repeats" \
     >>"$work/floor-$n.txt" 2>&1 || cat "$work/floor-$n.txt" >&2
-  floor_domain=$((floor_domain + $#))
+  floor_domain=$((floor_domain + $# * floor_repeats))
 }
 
 for n in $counts; do
