@@ -86,16 +86,19 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
                  "seconds to wait for the whole swarm to appear")
       ->check(CLI::Range(0.1, 86400.0));
   app.add_option("--lease", o.lease,
-                 "DDS participant lease in seconds (a dead peer is noticed after it)")
+                 "DDS participant lease in seconds (a dead peer is noticed after it); default 4, "
+                 "N/5 for N > 20 agents")
       ->check(CLI::Range(0.5, 3600.0));
 }
+
+double default_lease_seconds(int agents) { return std::max(4.0, agents / 5.0); }
 
 dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario& s) {
   dds::DdsOptions d;
   d.profile = o.profile;
   d.server = o.server;
   d.domain = o.domain;
-  d.lease_seconds = o.lease;
+  d.lease_seconds = o.lease > 0.0 ? o.lease : default_lease_seconds(s.agents.count);
   std::string rest = o.peers;
   while (!rest.empty()) {
     const auto comma = rest.find(',');
@@ -124,8 +127,8 @@ std::vector<std::string> dds_arguments(const DdsCliOptions& o) {
   std::vector<std::string> a = {"--profile",         o.profile,
                                 "--domain",          std::to_string(o.domain),
                                 "--timeout",         std::to_string(o.peer_timeout),
-                                "--startup-timeout", std::to_string(o.startup_timeout),
-                                "--lease",           std::to_string(o.lease)};
+                                "--startup-timeout", std::to_string(o.startup_timeout)};
+  if (o.lease > 0.0) a.insert(a.end(), {"--lease", std::to_string(o.lease)});
   if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
   if (!o.server.empty()) a.insert(a.end(), {"--server", o.server});
   return a;

@@ -40,7 +40,7 @@ struct DdsCliOptions {
   int domain = 0;
   double peer_timeout = 30.0;
   double startup_timeout = 60.0;
-  double lease = 4.0;
+  double lease = 0.0;  ///< 0: default_lease_seconds(agents)
 };
 
 void add_dds_options(CLI::App& app, DdsCliOptions& o);
@@ -48,6 +48,12 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o);
 /// The participant options for a swarm of `agents` agents (sizes ports and shared memory).
 /// Throws scenario::ScenarioError naming the option if something is wrong.
 dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario& s);
+
+/// The participant lease unless --lease says otherwise: 4 s, and N/5 s for N > 20 agents. On
+/// 2 cores 50 agent processes can starve one another's announcements for seconds (measured:
+/// with 4 s, one or two false "lease expired" drops in most 50-agent runs on a busy machine);
+/// a killed peer is noticed after it.
+double default_lease_seconds(int agents);
 
 /// The same options as command-line arguments, to pass on to a child process.
 std::vector<std::string> dds_arguments(const DdsCliOptions& o);
