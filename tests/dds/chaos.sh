@@ -22,6 +22,8 @@ check "the run completes with exit 0" test $rc -eq 0
 check "map.csv is byte-identical to the run without it" cmp "$work/run/map.csv" "$work/sim/map.csv"
 rejected=$(json "$work/run/metrics.json" "m['dds_rejected']")
 check "the monitor counted the hostile samples it rejected ($rejected)" test "$rejected" -gt 0
+track_rejected=$(json "$work/run/metrics.json" "m['dds_topics']['flockmap/track']['rejected']")
+check "the monitor rejected the hostile pose tracks ($track_rejected)" test "$track_rejected" -gt 0
 agent_rejected=$(json "$work/run/logs/agent-0.stats.json" "sum(t['rejected'] for t in m['topics'].values())")
 check "agent 0 counted the hostile samples it rejected ($agent_rejected)" test "$agent_rejected" -gt 0
 check "no agent was lost" test "$(json "$work/run/metrics.json" "m['drops']")" = 0

@@ -1,0 +1,108 @@
+// The receiver's checks of wire samples (no DDS participant: conversion only).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "flockmap/dds/convert.hpp"
+
+using namespace flockmap;
+
+namespace {
+
+dds::Limits limits() {
+  dds::Limits l;
+  l.agents = 7;
+  l.cells = 100;
+  l.rounds = 20;
+  l.steps = 1000;
+  l.track_every = 10;
+  return l;
+}
+
+std::vector<protocol::Pose> track(core::AgentId a, core::Step first, int n) {
+  std::vector<protocol::Pose> out;
+  for (int i = 0; i < n; ++i) {
+    // Values with all their bits: a track must carry doubles exactly.
+    out.push_back(
+        {a, first + i, {0.1 * i + 1.0 / 3.0, -2.0 / 7.0}, {std::sqrt(2.0), -1e-300}, i % 2 == 0});
+  }
+  return out;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST_CASE("a pose track goes over the wire and back bit for bit", "[dds][convert]") {
+  const auto in = track(3, 41, 10);
+  wire::PoseTrack w;
+  dds::to_wire(in, w);
+  std::vector<protocol::Pose> out;
+  REQUIRE(dds::from_wire(w, limits(), out).empty());
+  REQUIRE(out.size() == in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    CHECK(out[i].agent == 3);
+    CHECK(out[i].step == in[i].step);
+    CHECK(same_bits(out[i].q.x(), in[i].q.x()));
+    CHECK(same_bits(out[i].q.y(), in[i].q.y()));
+    CHECK(same_bits(out[i].p.x(), in[i].p.x()));
+    CHECK(same_bits(out[i].p.y(), in[i].p.y()));
+    CHECK(out[i].informed == in[i].informed);
+  }
+  // The object is reused by senders: a shorter track after a longer one leaves nothing behind.
+  dds::to_wire(track(3, 51, 2), w);
+  REQUIRE(dds::from_wire(w, limits(), out).empty());
+  CHECK(out.size() == 2);
+  CHECK(out.back().step == 52);
+}
+
+TEST_CASE("malformed pose tracks are refused with the reason", "[dds][convert]") {
+  wire::PoseTrack w;
+  std::vector<protocol::Pose> out;
+  auto refused = [&](const char* part) {
+    const std::string why = dds::from_wire(w, limits(), out);
+    INFO(why);
+    return why.find(part) != std::string::npos;
+  };
+  dds::to_wire(track(3, 0, 3), w);
+  w.vx().pop_back();
+  CHECK(refused("mismatched length"));
+
+  dds::to_wire(track(3, 0, 3), w);
+  w.informed().push_back(true);
+  CHECK(refused("mismatched length"));
+
+  dds::to_wire(track(3, 0, 11), w);  // longer than track_every
+  CHECK(refused("a track of 11 poses"));
+
+  dds::to_wire(track(3, 0, 1), w);
+  for (auto* v : {&w.x(), &w.y(), &w.vx(), &w.vy()}) v->clear();
+  w.informed().clear();
+  CHECK(refused("a track of 0 poses"));
+
+  dds::to_wire(track(3, 995, 10), w);  // runs past the last step, 999
+  CHECK(refused("step 1004 outside"));
+
+  dds::to_wire(track(9, 0, 3), w);
+  CHECK(refused("agent id 9 outside"));
+
+  dds::to_wire(track(3, 0, 3), w);
+  w.y()[1] = std::numeric_limits<double>::quiet_NaN();
+  CHECK(refused("not finite"));
+}
+
+TEST_CASE("a reused wire object carries no cells of an earlier sample", "[dds][convert]") {
+  protocol::EstimateReport big{2, 10, {{1, 0.5, 1.0}, {2, 0.25, 2.0}, {5, 1.0, 3.0}}};
+  protocol::EstimateReport small{2, 20, {{7, 0.75, 1.0}}};
+  wire::EstimateReport w;
+  dds::to_wire(big, w);
+  dds::to_wire(small, w);
+  protocol::EstimateReport out;
+  REQUIRE(dds::from_wire(w, limits(), out).empty());
+  REQUIRE(out.cells.size() == 1);
+  CHECK(out.cells[0].cell == 7);
+  CHECK(out.step == 20);
+}
