@@ -125,12 +125,6 @@ class DdsBus::Impl {
 
   template <class Wire>
   void write(const std::string& topic, const Wire& w);
-  void send_track(const std::vector<protocol::Pose>& track) {
-    static thread_local wire::PoseTrack w;
-    to_wire(track, w);
-    count_bytes(kTrackTopic, wire::PoseTrack::getCdrSerializedSize(w) + 4);
-    write(kTrackTopic, w);
-  }
   void count_bytes(const std::string& topic, std::size_t bytes) {
     std::lock_guard<std::mutex> held(bus_.mutex_);
     bus_.counters_[topic].bytes_sent += bytes;
@@ -339,18 +333,23 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
                                                       : std::string("duplicate sample");
   };
 
+  // A pose of agent a at step s came (alone or in a track): its progress, how far it got.
+  auto heard_pose = [this](core::AgentId a, core::Step s) {
+    auto& last = last_pose_step_[a];
+    last = std::max(last, s);
+    note_progress(a, s, -1);
+  };
+
   auto pose_reader = [&]() {
-    io.add_reader<wire::Pose>(kPoseTopic, io.topics_.at(kPoseTopic),
-                              [this, from_agent, put](const wire::Pose& w, const Sender& sender) {
-                                protocol::Pose m;
-                                if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-                                if (!from_agent(m.agent, sender))
-                                  return std::string("wrong sender");
-                                auto& last = last_pose_step_[m.agent];
-                                last = std::max(last, m.step);
-                                note_progress(m.agent, m.step, -1);
-                                return put(std::move(m));
-                              });
+    io.add_reader<wire::Pose>(
+        kPoseTopic, io.topics_.at(kPoseTopic),
+        [this, from_agent, heard_pose, put](const wire::Pose& w, const Sender& sender) {
+          protocol::Pose m;
+          if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
+          if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+          heard_pose(m.agent, m.step);
+          return put(std::move(m));
+        });
   };
 
   // Poses in tracks, a few steps at a time: what the leader and the monitor read, so that
@@ -358,14 +357,12 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   auto track_reader = [&]() {
     io.add_reader<wire::PoseTrack>(
         kTrackTopic, io.topics_.at(kTrackTopic),
-        [this, from_agent](const wire::PoseTrack& w, const Sender& sender) {
+        [this, from_agent, heard_pose](const wire::PoseTrack& w, const Sender& sender) {
           static thread_local std::vector<protocol::Pose> track;
           if (auto why = from_wire(w, limits_, track); !why.empty()) return why;
           const core::AgentId a = track.front().agent;
           if (!from_agent(a, sender)) return std::string("wrong sender");
-          auto& last = last_pose_step_[a];
-          last = std::max(last, track.back().step);
-          note_progress(a, track.back().step, -1);
+          heard_pose(a, track.back().step);
           int duplicates = 0;
           for (const protocol::Pose& m : track) duplicates += mailbox_.put(m) ? 0 : 1;
           return duplicates == 0 ? std::string() : std::string("duplicate sample");
@@ -601,7 +598,7 @@ void DdsBus::publish(const protocol::Pose& m) {
   track_.push_back(m);
   if (m.step % std::max(1, limits_.track_every) == 0 || m.step >= limits_.steps - 1) {
     ++counters_[kTrackTopic].sent;
-    outbox_.emplace_back([this, track = std::move(track_)] { impl_->send_track(track); });
+    outbox_.emplace_back([this, track = std::move(track_)] { impl_->send(kTrackTopic, track); });
     track_.clear();
   }
 }

@@ -64,6 +64,10 @@ template <>
 struct WireOf<protocol::EstimateReport> {
   using type = wire::EstimateReport;
 };
+template <>
+struct WireOf<std::vector<protocol::Pose>> {
+  using type = wire::PoseTrack;
+};
 
 /// Each returns "" and fills `out`, or returns why the sample is malformed.
 std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out);
