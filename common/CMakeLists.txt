@@ -37,6 +37,7 @@ add_library(flockmap::scenario ALIAS flockmap_scenario)
 # every transport implements, and the mailbox that orders what arrives. No DDS.
 add_library(flockmap_protocol
   src/protocol/mailbox.cpp
+  src/protocol/membership.cpp
 )
 target_include_directories(flockmap_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flockmap_protocol PUBLIC flockmap::core PRIVATE flockmap::warnings)

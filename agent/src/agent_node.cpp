@@ -12,7 +12,13 @@ AgentNode::AgentNode(const AgentConfig& config, const core::Kinematics& start,
       fusion_(config.cells, config.temporal) {}
 
 protocol::Pose AgentNode::pose(core::Step t) const {
-  return {config_.id, t, kin_.q, kin_.p, informed_};
+  protocol::Pose out;
+  out.agent = config_.id;
+  out.step = t;
+  out.q = kin_.q;
+  out.p = kin_.p;
+  out.informed = informed_;
+  return out;
 }
 
 void AgentNode::observe_poses(const std::vector<protocol::Pose>& members) {
@@ -35,9 +41,8 @@ protocol::MeasurementReport AgentNode::sense(core::Step t) {
 }
 
 protocol::Iterate AgentNode::iterate(core::Step t, int round) const {
-  return {
-      config_.id, t, round, static_cast<std::int32_t>(neighbour_ids_.size()), config_.sensing_range,
-      state_};
+  return {config_.id,           t,      round, static_cast<std::int32_t>(neighbour_ids_.size()),
+          neighbour_ids_, config_.sensing_range, state_};
 }
 
 void AgentNode::consensus_round(const std::vector<const protocol::Iterate*>& neighbour_iterates,
@@ -60,6 +65,8 @@ void AgentNode::finish_consensus() {
 protocol::EstimateReport AgentNode::estimate_report(core::Step t) const {
   return {config_.id, t, fusion_.known_cells()};
 }
+
+void AgentNode::leave_role() { informed_ = false; }
 
 void AgentNode::become_informed(const protocol::LeaderCommand& first) {
   informed_ = true;

@@ -16,15 +16,30 @@ const char* to_string(AgentRunner::Phase p) {
       return "waiting for consensus iterates";
     case AgentRunner::Phase::command:
       return "waiting for the leader's command";
+    case AgentRunner::Phase::joining:
+      return "asking to join the swarm";
     case AgentRunner::Phase::finished:
       return "finished";
   }
   return "?";
 }
 
-AgentRunner::AgentRunner(AgentNode& node, protocol::Bus& bus, const protocol::Schedule& schedule)
-    : node_(node), bus_(bus), schedule_(schedule) {
-  if (schedule_.steps <= 0) phase_ = Phase::finished;
+AgentRunner::AgentRunner(AgentNode& node, protocol::Bus& bus, const protocol::Schedule& schedule,
+                         bool join)
+    : node_(node),
+      bus_(bus),
+      schedule_(schedule),
+      membership_(std::max(schedule.capacity, schedule.agents), std::max(2, schedule.view_delay),
+                  [&] {
+                    std::vector<core::AgentId> ids;
+                    for (core::AgentId a = 0; a < schedule.agents; ++a) ids.push_back(a);
+                    return ids;
+                  }()) {
+  if (schedule_.steps <= 0) {
+    phase_ = Phase::finished;
+  } else if (join) {
+    phase_ = Phase::joining;
+  }
 }
 
 bool AgentRunner::poll() {
@@ -41,31 +56,144 @@ namespace {
 bool contains(const std::vector<core::AgentId>& sorted, core::AgentId a) {
   return std::binary_search(sorted.begin(), sorted.end(), a);
 }
+bool has_change(const std::vector<protocol::ViewChange>& changes, core::AgentId a, bool join) {
+  return std::any_of(changes.begin(), changes.end(),
+                     [&](const protocol::ViewChange& c) { return c.agent == a && c.join == join; });
+}
+bool in_bits(const std::vector<std::uint8_t>& bits, core::AgentId a) {
+  const auto byte = static_cast<std::size_t>(a / 8);
+  return byte < bits.size() && ((bits[byte] >> (a % 8)) & 1u) != 0;
+}
 }  // namespace
+
+void AgentRunner::publish_pose() {
+  protocol::Pose p = node_.pose(step_);
+  p.view = membership_.bits(step_);
+  p.changes = membership_.pending(step_);
+  bus_.publish(p);
+}
+
+bool AgentRunner::dropped_by_others() {
+  // Our own view first (changes we learned), then what the others have gone on to since.
+  const core::AgentId self = node_.id();
+  if (membership_.leaving(self, step_) || !membership_.member(self, step_)) return true;
+  for (core::AgentId a = 0; a < membership_.capacity(); ++a) {
+    if (a == self) continue;
+    const protocol::Pose* p = bus_.latest_pose(a);
+    if (p == nullptr || p->step <= step_) continue;
+    if (!in_bits(p->view, self) || has_change(p->changes, self, false)) return true;
+  }
+  return false;
+}
+
+void AgentRunner::leave_swarm() {
+  node_.leave_role();
+  left_step_ = step_;
+  join_at_ = -1;
+  phase_ = Phase::joining;
+}
+
+void AgentRunner::take_join_requests() {
+  const core::Step t = step_;
+  const int delay = membership_.delay();
+  for (core::AgentId a = 0; a < membership_.capacity(); ++a) {
+    if (a == node_.id()) continue;
+    const protocol::RoleAnnouncement* r = bus_.join_request(a);
+    if (r == nullptr || r->join_at < t + delay) continue;  // too late to agree on: it asks again
+    if (membership_.member(a, t) && !membership_.leaving(a, t)) continue;
+    const core::Step left = membership_.left_at(a);
+    if (left >= 0 && r->join_at < left + delay) continue;  // see Membership::propose_join
+    membership_.learn({protocol::ViewChange{a, true, r->join_at}}, t);
+  }
+}
+
+bool AgentRunner::advance_join() {
+  // The newest pose of anyone else tells where the swarm is.
+  const core::AgentId self = node_.id();
+  const protocol::Pose* ref = nullptr;
+  for (core::AgentId a = 0; a < membership_.capacity(); ++a) {
+    if (a == self) continue;
+    const protocol::Pose* p = bus_.latest_pose(a);
+    if (p != nullptr && (ref == nullptr || p->step > ref->step)) ref = p;
+  }
+  if (ref == nullptr) return false;  // nobody heard yet
+  const int delay = membership_.delay();
+  if (join_at_ >= 0) {
+    // Admitted? A member's pose of join_at_ - 1 carries the join if the swarm took it.
+    for (core::AgentId a = 0; a < membership_.capacity(); ++a) {
+      if (a == self) continue;
+      const protocol::Pose* p = bus_.pose(a, join_at_ - 1);
+      if (p == nullptr || !in_bits(p->view, a)) continue;
+      if (std::find(p->changes.begin(), p->changes.end(),
+                    protocol::ViewChange{self, true, join_at_}) == p->changes.end()) {
+        join_at_ = -1;  // not taken in time: ask again
+        break;
+      }
+      membership_ = protocol::Membership(membership_.capacity(), delay,
+                                         protocol::Membership::from_bits(p->view,
+                                                                         membership_.capacity()),
+                                         join_at_ - 1);
+      membership_.learn(p->changes, join_at_ - 1);
+      steps_out_ += join_at_ - left_step_;
+      ++joins_;
+      step_ = join_at_;
+      join_at_ = -1;
+      phase_ = Phase::pose;
+      return true;
+    }
+    if (join_at_ >= 0 && ref->step < join_at_) return false;  // wait for the swarm to get there
+    join_at_ = -1;  // the swarm went past without us: ask again
+  }
+  const core::Step at = ref->step + 2 * delay;
+  if (at >= schedule_.steps) {
+    // The run ends before the swarm could take us in.
+    steps_out_ += schedule_.steps - left_step_;
+    phase_ = Phase::finished;
+    return true;
+  }
+  join_at_ = at;
+  bus_.publish(protocol::RoleAnnouncement{self, ref->step, at});
+  bus_.release_before(ref->step - 2 * delay);
+  return true;
+}
 
 bool AgentRunner::advance() {
   const core::Step t = step_;
+  // Stuck: perhaps because the others dropped us while we did not answer (they no longer
+  // wait for us, and what we wait for may never come). Checked only when stuck: it reads the
+  // newest pose of everyone.
+  auto stuck = [this] {
+    if (!dropped_by_others()) return false;
+    leave_swarm();
+    return true;
+  };
   switch (phase_) {
+    case Phase::joining:
+      return advance_join();
+
     case Phase::pose:
-      bus_.publish(node_.pose(t));
-      members_ = bus_.members(t);
+      publish_pose();
       phase_ = Phase::poses;
       return true;
 
     case Phase::poses: {
-      members_ = bus_.members(t);  // shrinks if a peer is lost while we wait
-      std::vector<protocol::Pose> poses;
-      poses.reserve(members_.size());
-      for (core::AgentId m : members_) {
-        const protocol::Pose* p = bus_.pose(m, t);
-        if (p == nullptr) {
-          waiting_for_.push_back(m);
-          continue;
-        }
-        poses.push_back(*p);
+      roster_ = protocol::take_roster(membership_, bus_, t, true);
+      for (core::AgentId s : roster_.suspects) membership_.propose_leave(s, t);
+      if (!roster_.complete()) {
+        if (stuck()) return true;
+        waiting_for_ = roster_.waiting;
+        return false;
       }
-      if (!waiting_for_.empty()) return false;
+      if (membership_.leaving(node_.id(), t)) {
+        leave_swarm();
+        return true;
+      }
+      take_join_requests();
+      std::vector<protocol::Pose> poses;
+      poses.reserve(roster_.present.size());
+      for (const protocol::Pose* p : roster_.present) poses.push_back(*p);
       node_.observe_poses(poses);
+      excluded_.clear();
       if (schedule_.selects(t)) {
         announced_ = false;
         phase_ = Phase::roles;
@@ -79,38 +207,50 @@ bool AgentRunner::advance() {
       if (!announced_ && !node_.informed()) {
         if (const protocol::LeaderCommand* c = bus_.leader_command(t)) {
           node_.become_informed(*c);
-          bus_.publish(protocol::RoleAnnouncement{node_.id(), t});
+          bus_.publish(protocol::RoleAnnouncement{node_.id(), t, -1});
           announced_ = true;
         }
       }
-      members_ = bus_.members(t);
-      const auto expected =
-          std::min<std::size_t>(static_cast<std::size_t>(schedule_.informed), members_.size());
+      const auto expected = std::min<std::size_t>(static_cast<std::size_t>(schedule_.informed),
+                                                  roster_.present.size());
       // Announcements count whoever made them: another agent may hold a different view of
-      // who is lost (a lease that ran out here and not there), and an informed agent it has
-      // dropped still announced, while the leader, which did not drop it, chooses nobody
-      // in its place.
+      // who is absent, and an informed agent it does not wait for still announced.
       std::size_t count = 0;
-      for (core::AgentId a = 0; a < schedule_.agents; ++a) count += bus_.role(a, t) ? 1 : 0;
-      if (count < expected) return false;
+      for (core::AgentId a = 0; a < membership_.capacity(); ++a) count += bus_.role(a, t) ? 1 : 0;
+      if (count < expected) return stuck();
       start_sensing_or_control();
       return true;
     }
 
     case Phase::iterates: {
-      const std::vector<core::AgentId> live = bus_.members(t);
       std::vector<const protocol::Iterate*> received;
       received.reserve(node_.neighbours().size());
       for (core::AgentId n : node_.neighbours()) {
-        if (!contains(live, n)) continue;  // lost during this step: go on without it
+        if (contains(excluded_, n)) continue;
         const protocol::Iterate* it = bus_.iterate(n, t, round_);
         if (it == nullptr) {
+          if (membership_.leaving(n, t) || bus_.suspected(n)) {
+            // Gone during this step: left out of the rest of its rounds.
+            membership_.propose_leave(n, t);
+            excluded_.insert(std::upper_bound(excluded_.begin(), excluded_.end(), n), n);
+            continue;
+          }
           waiting_for_.push_back(n);
+          continue;
+        }
+        if (!contains(it->neighbours, node_.id())) {
+          // n did not take us for a neighbour at this step (its view differed): neither side
+          // uses the other's iterates, so the weights stay symmetric.
+          excluded_.insert(std::upper_bound(excluded_.begin(), excluded_.end(), n), n);
           continue;
         }
         received.push_back(it);
       }
-      if (!waiting_for_.empty()) return false;
+      if (!waiting_for_.empty()) {
+        if (!stuck()) return false;
+        waiting_for_.clear();
+        return true;
+      }
       node_.consensus_round(received, round_);
       ++round_;
       if (round_ < schedule_.rounds) {
@@ -125,13 +265,13 @@ bool AgentRunner::advance() {
     case Phase::command: {
       const protocol::LeaderCommand* c = nullptr;
       if (!node_.informed()) {
-        // Chosen after an informed agent was lost: the leader's first command has come.
+        // Chosen after an informed agent left: the leader's first command has come.
         if (const protocol::LeaderCommand* first = bus_.leader_command(t))
           node_.become_informed(*first);
       }
       if (node_.informed()) {
         c = bus_.leader_command(t);
-        if (c == nullptr) return false;
+        if (c == nullptr) return stuck();
       }
       node_.control(c);
       bus_.release_before(t);

@@ -10,7 +10,10 @@ AgentConfig agent_config(const scenario::Scenario& s, core::AgentId id) {
   AgentConfig c;
   c.id = id;
   c.cells = s.make_grid().size();
-  c.sensing_range = s.agents.sensing_range.at(static_cast<std::size_t>(id));
+  // Ids beyond agents.count (agents that join a running swarm) take the sensing range of id
+  // modulo count.
+  const auto n = s.agents.sensing_range.size();
+  c.sensing_range = s.agents.sensing_range.at(static_cast<std::size_t>(id) % n);
   c.comm_range = s.agents.comm_range;
   c.consensus = s.consensus;
   c.temporal = s.temporal;
@@ -28,6 +31,11 @@ std::unique_ptr<AgentNode> make_simulated_agent(const scenario::Scenario& s, cor
       core::derive_seed(s.seed, static_cast<std::uint64_t>(id)));
   return std::make_unique<AgentNode>(config, core::Kinematics{start, core::Vec2::Zero()},
                                      std::move(sensor));
+}
+
+core::Vec2 start_position(const scenario::Scenario& s, core::AgentId id) {
+  const auto starts = s.start_positions();
+  return starts.at(static_cast<std::size_t>(id) % starts.size());
 }
 
 }  // namespace flockmap::agent

@@ -16,6 +16,10 @@ int main(int argc, char** argv) {
   app::add_scenario_options(app, so);
   app::DdsCliOptions dso;
   app::add_dds_options(app, dso);
+  bool join = false;
+  app.add_flag("--join", join,
+               "join a running swarm: admitted at a step the swarm agrees on (an id from "
+               "agents.count on needs agents.capacity above count)");
   std::string stats_file;
   app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
 
@@ -23,22 +27,30 @@ int main(int argc, char** argv) {
     app::init_logging(flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
     const app::ProcessContext c = app::make_context(so, dso);
     const auto& s = c.scenario;
-    if (id < 0 || id >= s.agents.count) {
+    const protocol::Schedule schedule = scenario::make_schedule(s);
+    if (id < 0 || id >= schedule.capacity) {
+      throw scenario::ScenarioError(
+          "command line", "--id",
+          std::to_string(id) + " is not an agent of this scenario (ids 0.." +
+              std::to_string(schedule.capacity - 1) + "; agents.capacity makes room for more)");
+    }
+    if (id >= s.agents.count && !join) {
       throw scenario::ScenarioError("command line", "--id",
-                                    std::to_string(id) + " is not an agent of this " +
-                                        std::to_string(s.agents.count) + "-agent scenario");
+                                    std::to_string(id) + " is beyond agents.count = " +
+                                        std::to_string(s.agents.count) +
+                                        ": such an agent can only --join a running swarm");
     }
     const auto& stop = app::stop_requested();
     const core::Grid grid = s.make_grid();
     auto truth = std::make_shared<const std::vector<double>>(grid.sample(*s.make_field()));
-    const auto starts = s.start_positions();
-    auto node =
-        agent::make_simulated_agent(s, id, starts[static_cast<std::size_t>(id)], grid, truth);
+    auto node = agent::make_simulated_agent(s, id, agent::start_position(s, id), grid, truth);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::agent, id, c.limits);
-    agent::AgentRunner runner(*node, bus, scenario::make_schedule(s));
+    agent::AgentRunner runner(*node, bus, schedule, join);
     flockmap::dds::LoopStats stats;
-    const auto result =
-        flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats);
+    flockmap::dds::LoopOptions loop = c.loop;
+    loop.joining = join;
+    loop.needs_monitor = false;  // the swarm never waits for the monitor
+    const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats);
     app::write_stats(stats_file, bus, stats, result);
     return app::exit_status(result,
                             flockmap::dds::participant_name(flockmap::dds::Role::agent, id));

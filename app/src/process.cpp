@@ -33,7 +33,7 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
   c.loop.peer_timeout_seconds = dso.peer_timeout;
   c.loop.startup_seconds = dso.startup_timeout;
   const protocol::Schedule schedule = scenario::make_schedule(c.scenario);
-  c.limits.agents = c.scenario.agents.count;
+  c.limits.agents = schedule.capacity;  // ids of joining agents too
   c.limits.cells = c.scenario.make_grid().size();
   c.limits.rounds = schedule.rounds;
   c.limits.steps = schedule.steps;

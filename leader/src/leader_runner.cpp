@@ -13,7 +13,13 @@ LeaderRunner::LeaderRunner(protocol::Bus& bus, core::SweepPath path,
       path_(std::move(path)),
       schedule_(schedule),
       dt_(dt),
-      lookahead_(std::max(0, lookahead)) {}
+      lookahead_(std::max(0, lookahead)),
+      membership_(std::max(schedule.capacity, schedule.agents), std::max(2, schedule.view_delay),
+                  [&] {
+                    std::vector<core::AgentId> ids;
+                    for (core::AgentId a = 0; a < schedule.agents; ++a) ids.push_back(a);
+                    return ids;
+                  }()) {}
 
 void LeaderRunner::send(core::AgentId a, core::Step s) {
   const core::Target target = path_.target_at(s, dt_);
@@ -35,18 +41,22 @@ bool LeaderRunner::advance() {
   const core::Step t = step_;
   gated_ = gate_ && !gate_(t);
   if (gated_) return false;
-  const std::vector<core::AgentId> members = bus_.members(t);
+  const protocol::Roster roster = protocol::take_roster(membership_, bus_, t, false);
+  if (!roster.complete()) {
+    waiting_for_ = roster.waiting;
+    return false;
+  }
+  // Informed agents are chosen among the members whose pose came (the absent ones are on
+  // their way out, or suspected); an informed member stays informed until it leaves the
+  // agreed view, so the leader and the agent never disagree on its role for longer.
+  std::vector<core::AgentId> members;
   std::vector<core::Vec2> positions;
-  positions.reserve(members.size());
-  for (core::AgentId m : members) {
-    const protocol::Pose* p = bus_.pose(m, t);
-    if (p == nullptr) {
-      waiting_for_.push_back(m);
-      continue;
-    }
+  members.reserve(roster.present.size());
+  positions.reserve(roster.present.size());
+  for (const protocol::Pose* p : roster.present) {
+    members.push_back(p->agent);
     positions.push_back(p->q);
   }
-  if (!waiting_for_.empty()) return false;
   const core::Target target = path_.target_at(t, dt_);
 
   if (schedule_.selects(t)) {
@@ -56,7 +66,7 @@ bool LeaderRunner::advance() {
   // An informed agent that is no longer a member is replaced by the closest uninformed ones.
   std::vector<core::AgentId> kept;
   for (core::AgentId a : informed_) {
-    if (std::binary_search(members.begin(), members.end(), a)) kept.push_back(a);
+    if (std::binary_search(roster.members.begin(), roster.members.end(), a)) kept.push_back(a);
   }
   if (kept.size() < informed_.size()) {
     std::vector<core::AgentId> candidates;

@@ -1,12 +1,22 @@
 #include "flockmap/monitor/monitor_runner.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace flockmap::monitor {
 
 MonitorRunner::MonitorRunner(MonitorNode& node, protocol::Bus& bus,
                              const protocol::Schedule& schedule, std::vector<StepSink*> sinks)
-    : node_(node), bus_(bus), schedule_(schedule), sinks_(std::move(sinks)) {}
+    : node_(node),
+      bus_(bus),
+      schedule_(schedule),
+      sinks_(std::move(sinks)),
+      membership_(std::max(schedule.capacity, schedule.agents), std::max(2, schedule.view_delay),
+                  [&] {
+                    std::vector<core::AgentId> ids;
+                    for (core::AgentId a = 0; a < schedule.agents; ++a) ids.push_back(a);
+                    return ids;
+                  }()) {}
 
 bool MonitorRunner::poll() {
   bool progressed = false;
@@ -23,42 +33,36 @@ bool MonitorRunner::advance() {
   const core::Step t = step_;
   const protocol::LeaderState* leader = bus_.leader_state(t);
   if (leader == nullptr) return false;
-  const std::vector<core::AgentId> members = bus_.members(t);
+  const protocol::Roster roster = protocol::take_roster(membership_, bus_, t, false);
+  if (!roster.complete()) {
+    waiting_for_ = roster.waiting;
+    return false;
+  }
   StepInput in;
   in.step = t;
   in.leader = leader;
   std::vector<protocol::Pose> poses;
-  poses.reserve(members.size());
-  for (core::AgentId m : members) {
-    const protocol::Pose* p = bus_.pose(m, t);
-    if (p == nullptr) {
-      waiting_for_.push_back(m);
-      continue;
-    }
-    poses.push_back(*p);
-  }
-  if (!waiting_for_.empty()) return false;
-  if (schedule_.senses(t)) {
-    for (core::AgentId m : members) {
-      const protocol::MeasurementReport* r = bus_.measurement(m, t);
-      if (r == nullptr) {
-        waiting_for_.push_back(m);
-        continue;
+  poses.reserve(roster.present.size());
+  for (const protocol::Pose* p : roster.present) poses.push_back(*p);
+  // The reports of the agents whose pose came; one that is suspected since is not waited for.
+  auto gather = [&](auto lookup, auto& into) {
+    for (const protocol::Pose& p : poses) {
+      const auto* r = lookup(p.agent);
+      if (r != nullptr) {
+        into.push_back(r);
+      } else if (!bus_.suspected(p.agent) && !membership_.leaving(p.agent, t)) {
+        waiting_for_.push_back(p.agent);
       }
-      in.measurements.push_back(r);
     }
-    if (!waiting_for_.empty()) return false;
+    return waiting_for_.empty();
+  };
+  if (schedule_.senses(t) &&
+      !gather([&](core::AgentId a) { return bus_.measurement(a, t); }, in.measurements)) {
+    return false;
   }
-  if (schedule_.publishes_estimate(t)) {
-    for (core::AgentId m : members) {
-      const protocol::EstimateReport* e = bus_.estimate(m, t);
-      if (e == nullptr) {
-        waiting_for_.push_back(m);
-        continue;
-      }
-      in.estimates.push_back(e);
-    }
-    if (!waiting_for_.empty()) return false;
+  if (schedule_.publishes_estimate(t) &&
+      !gather([&](core::AgentId a) { return bus_.estimate(a, t); }, in.estimates)) {
+    return false;
   }
   in.poses = &poses;
   last_row_ = node_.on_step(in);

@@ -47,6 +47,7 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
   const protocol::Pose* pose(core::AgentId a, core::Step s) override {
     return hub_.shared_.pose(a, s);
   }
+  const protocol::Pose* latest_pose(core::AgentId a) override { return hub_.shared_.latest_pose(a); }
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override {
     return hub_.shared_.iterate(a, s, round);
   }
@@ -58,13 +59,16 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
   const protocol::LeaderState* leader_state(core::Step s) override {
     return hub_.shared_.leader_state(s);
   }
+  const protocol::RoleAnnouncement* join_request(core::AgentId a) override {
+    return hub_.shared_.join_request(a);
+  }
   const protocol::MeasurementReport* measurement(core::AgentId a, core::Step s) override {
     return hub_.shared_.measurement(a, s);
   }
   const protocol::EstimateReport* estimate(core::AgentId a, core::Step s) override {
     return hub_.shared_.estimate(a, s);
   }
-  std::vector<core::AgentId> members(core::Step /*step*/) override { return hub_.members_; }
+  bool suspected(core::AgentId a) override { return hub_.suspected(a); }
   void release_before(core::Step /*step*/) override {}  // the hub releases for everyone
 
  private:
@@ -72,8 +76,9 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
   std::optional<core::AgentId> self_;
 };
 
-InMemoryHub::InMemoryHub(std::vector<core::AgentId> members) : members_(std::move(members)) {
-  for (core::AgentId id : members_) {
+InMemoryHub::InMemoryHub(int capacity)
+    : capacity_(capacity), down_since_(static_cast<std::size_t>(capacity), -1) {
+  for (core::AgentId id = 0; id < capacity_; ++id) {
     commands_[id];
     agent_endpoints_[id] = std::make_unique<Endpoint>(*this, id);
   }
@@ -91,6 +96,29 @@ protocol::Bus& InMemoryHub::agent(core::AgentId id) {
 }
 
 protocol::Bus& InMemoryHub::observer() { return *observer_; }
+
+void InMemoryHub::set_down(core::AgentId a, bool down) {
+  auto& since = down_since_.at(static_cast<std::size_t>(a));
+  if (down && since < 0) since = pass_;
+  if (!down) since = -1;
+}
+
+bool InMemoryHub::down(core::AgentId a) const {
+  return down_since_.at(static_cast<std::size_t>(a)) >= 0;
+}
+
+bool InMemoryHub::suspected(core::AgentId a) const {
+  if (a < 0 || a >= capacity_) return false;
+  const long since = down_since_[static_cast<std::size_t>(a)];
+  return since >= 0 && pass_ - since >= detect_passes_;
+}
+
+bool InMemoryHub::detection_pending() const {
+  for (const long since : down_since_) {
+    if (since >= 0 && pass_ - since < detect_passes_) return true;
+  }
+  return false;
+}
 
 void InMemoryHub::enable_jitter(std::uint64_t seed) { jitter_ = std::make_unique<core::Rng>(seed); }
 

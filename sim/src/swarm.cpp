@@ -12,20 +12,13 @@
 
 namespace flockmap::sim {
 
-namespace {
-std::vector<core::AgentId> agent_ids(int n) {
-  std::vector<core::AgentId> ids(static_cast<std::size_t>(n));
-  std::iota(ids.begin(), ids.end(), 0);
-  return ids;
-}
-}  // namespace
 
 InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor::StepSink*> sinks)
     : scenario_(s),
       grid_(s.make_grid()),
       truth_(std::make_shared<const std::vector<double>>(grid_.sample(*s.make_field()))),
       schedule_(scenario::make_schedule(s)),
-      hub_(agent_ids(s.agents.count)) {
+      hub_(std::max(s.agents.capacity, s.agents.count)) {
   const std::vector<core::Vec2> starts = s.start_positions();
   for (core::AgentId id = 0; id < s.agents.count; ++id) {
     agents_.push_back(
@@ -33,6 +26,7 @@ InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor:
     agent_runners_.push_back(
         std::make_unique<agent::AgentRunner>(*agents_.back(), hub_.agent(id), schedule_));
   }
+  slots_.resize(agents_.size());
   leader_ = std::make_unique<leader::LeaderRunner>(hub_.observer(), s.make_path(), schedule_, s.dt);
   monitor_node_ = std::make_unique<monitor::MonitorNode>(grid_, *truth_, s.agents.comm_range);
   monitor_runner_ = std::make_unique<monitor::MonitorRunner>(*monitor_node_, hub_.observer(),
@@ -42,9 +36,81 @@ InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor:
 InProcessSwarm::~InProcessSwarm() = default;
 
 bool InProcessSwarm::all_finished() const {
-  return monitor_runner_->finished() && leader_->finished() &&
-         std::all_of(agent_runners_.begin(), agent_runners_.end(),
-                     [](const auto& r) { return r->finished(); });
+  for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
+    if (!slots_[i].crashed && !agent_runners_[i]->finished()) return false;
+  }
+  return monitor_runner_->finished() && leader_->finished();
+}
+
+void InProcessSwarm::add_fault(const Fault& f) {
+  const auto capacity = std::max(scenario_.agents.capacity, scenario_.agents.count);
+  if (f.agent < 0 || f.agent >= capacity) {
+    throw std::invalid_argument("fault: no agent " + std::to_string(f.agent) +
+                                " within the capacity " + std::to_string(capacity));
+  }
+  if (f.kind == Fault::Kind::join) {
+    if (static_cast<std::size_t>(f.agent) < agents_.size()) {
+      throw std::invalid_argument("fault: agent " + std::to_string(f.agent) +
+                                  " is already in the swarm");
+    }
+    // Slots up to f.agent (a joining id may leave gaps: those never start).
+    while (agents_.size() <= static_cast<std::size_t>(f.agent)) {
+      const auto id = static_cast<core::AgentId>(agents_.size());
+      agents_.push_back(agent::make_simulated_agent(scenario_, id,
+                                                    agent::start_position(scenario_, id), grid_,
+                                                    truth_));
+      agent_runners_.push_back(std::make_unique<agent::AgentRunner>(
+          *agents_.back(), hub_.agent(id), schedule_, true));
+      slots_.emplace_back();
+      slots_.back().started = false;
+      slots_.back().crashed = id != f.agent;  // a gap: never there
+    }
+  } else if (static_cast<std::size_t>(f.agent) >= agents_.size()) {
+    throw std::invalid_argument("fault: agent " + std::to_string(f.agent) + " is not in the swarm");
+  }
+  slots_[static_cast<std::size_t>(f.agent)].faults.push_back(f);
+}
+
+bool InProcessSwarm::poll_agent(std::size_t i) {
+  SlotState& slot = slots_[i];
+  auto& runner = *agent_runners_[i];
+  const auto id = static_cast<core::AgentId>(i);
+  if (slot.crashed) return false;
+  if (!slot.started) {
+    // Starts once the swarm's members have reached the join step.
+    core::Step swarm = -1;
+    for (std::size_t j = 0; j < agent_runners_.size(); ++j) {
+      if (slots_[j].started && !slots_[j].crashed) swarm = std::max(swarm, agent_runners_[j]->step());
+    }
+    for (const Fault& f : slot.faults) {
+      if (f.kind == Fault::Kind::join && swarm >= f.step) slot.started = true;
+    }
+    if (!slot.started) return false;
+  }
+  if (slot.paused_until >= 0) {
+    if (pass_ < slot.paused_until) return false;
+    slot.paused_until = -1;
+    hub_.set_down(id, false);
+  }
+  for (const Fault& f : slot.faults) {
+    if (f.kind == Fault::Kind::crash && runner.step() >= f.step && !runner.joining()) {
+      slot.crashed = true;
+      hub_.set_down(id, true);
+      return false;
+    }
+  }
+  if (slot.next_pause < slot.faults.size()) {
+    const Fault& f = slot.faults[slot.next_pause];
+    if (f.kind != Fault::Kind::pause) {
+      ++slot.next_pause;
+    } else if (runner.step() >= f.step) {
+      ++slot.next_pause;
+      slot.paused_until = pass_ + f.passes;
+      hub_.set_down(id, true);
+      return false;
+    }
+  }
+  return runner.poll();
 }
 
 std::string InProcessSwarm::describe_stall() const {
@@ -70,20 +136,35 @@ bool InProcessSwarm::run_until(core::Step steps) {
         std::swap(order[i], order[shuffle_->next_u64() % (i + 1)]);
       }
       for (std::size_t slot : order) {
-        const bool p = slot < n    ? agent_runners_[slot]->poll()
+        const bool p = slot < n    ? poll_agent(slot)
                        : slot == n ? leader_->poll()
                                    : monitor_runner_->poll();
         progressed = p || progressed;
       }
     } else {
-      for (auto& r : agent_runners_) progressed = r->poll() || progressed;
+      for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
+        progressed = poll_agent(i) || progressed;
+      }
       progressed = leader_->poll() || progressed;
       progressed = monitor_runner_->poll() || progressed;
     }
     if (hub_.pump() > 0) progressed = true;
-    if (!progressed) throw std::logic_error(describe_stall());
+    ++pass_;
+    hub_.tick();
+    if (!progressed) {
+      // Waiting for the failure detector, a pause or a joiner is not a stall.
+      bool waiting = hub_.detection_pending();
+      for (const SlotState& slot : slots_) {
+        waiting = waiting || slot.paused_until >= 0;
+      }
+      if (!waiting) throw std::logic_error(describe_stall());
+    }
     core::Step oldest = std::min(leader_->step(), monitor_runner_->step());
-    for (const auto& r : agent_runners_) oldest = std::min(oldest, r->step());
+    for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
+      const auto& r = *agent_runners_[i];
+      if (slots_[i].crashed || !slots_[i].started || r.joining() || r.finished()) continue;
+      oldest = std::min(oldest, r.step());
+    }
     hub_.release_before(oldest);
   }
   return all_finished();

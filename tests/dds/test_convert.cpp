@@ -26,8 +26,13 @@ std::vector<protocol::Pose> track(core::AgentId a, core::Step first, int n) {
   std::vector<protocol::Pose> out;
   for (int i = 0; i < n; ++i) {
     // Values with all their bits: a track must carry doubles exactly.
-    out.push_back(
-        {a, first + i, {0.1 * i + 1.0 / 3.0, -2.0 / 7.0}, {std::sqrt(2.0), -1e-300}, i % 2 == 0});
+    protocol::Pose p;
+    p.agent = a;
+    p.step = first + i;
+    p.q = {0.1 * i + 1.0 / 3.0, -2.0 / 7.0};
+    p.p = {std::sqrt(2.0), -1e-300};
+    p.informed = i % 2 == 0;
+    out.push_back(p);
   }
   return out;
 }
@@ -105,4 +110,64 @@ TEST_CASE("a reused wire object carries no cells of an earlier sample", "[dds][c
   REQUIRE(out.cells.size() == 1);
   CHECK(out.cells[0].cell == 7);
   CHECK(out.step == 20);
+}
+
+TEST_CASE("a pose carries its view and membership changes; tracks carry their union",
+          "[dds][convert][membership]") {
+  protocol::Pose in = track(3, 41, 1).front();
+  in.view = {0x7f};
+  in.changes = {{2, false, 44}, {6, true, 50}};
+  wire::Pose w;
+  dds::to_wire(in, w);
+  protocol::Pose out;
+  REQUIRE(dds::from_wire(w, limits(), out).empty());
+  CHECK(out.view == in.view);
+  CHECK(out.changes == in.changes);
+
+  auto t = track(3, 41, 3);
+  t[0].changes = {{2, false, 44}};
+  t[2].changes = {{2, false, 44}, {6, true, 50}};
+  wire::PoseTrack wt;
+  dds::to_wire(t, wt);
+  CHECK(wt.change_agent().size() == 2);
+  std::vector<protocol::Pose> poses;
+  REQUIRE(dds::from_wire(wt, limits(), poses).empty());
+  for (const auto& p : poses) CHECK(p.changes == in.changes);
+}
+
+TEST_CASE("malformed membership fields are refused with the reason",
+          "[dds][convert][membership]") {
+  protocol::Pose in = track(3, 41, 1).front();
+  in.changes = {{2, false, 44}};
+  wire::Pose w;
+  protocol::Pose out;
+  auto refused = [&](const char* part) {
+    const std::string why = dds::from_wire(w, limits(), out);
+    INFO(why);
+    return why.find(part) != std::string::npos;
+  };
+  dds::to_wire(in, w);
+  w.change_join().push_back(true);
+  CHECK(refused("mismatched length"));
+  dds::to_wire(in, w);
+  w.change_agent()[0] = 7;
+  CHECK(refused("membership change of agent id 7 outside"));
+  dds::to_wire(in, w);
+  w.change_effective()[0] = -5;
+  CHECK(refused("membership change at step -5"));
+  dds::to_wire(in, w);
+  w.view({1, 2});  // 7 agents fit in one byte
+  CHECK(refused("a view of 2 bytes"));
+
+  protocol::Iterate it{3, 5, 0, 2, {1, 4}, 1.0, {}};
+  wire::Iterate wi;
+  dds::to_wire(it, wi);
+  protocol::Iterate back;
+  REQUIRE(dds::from_wire(wi, limits(), back).empty());
+  CHECK(back.neighbours == it.neighbours);
+  wi.neighbours({4, 1});
+  CHECK(dds::from_wire(wi, limits(), back).find("not ascending") != std::string::npos);
+  wi.neighbours({1});
+  CHECK(dds::from_wire(wi, limits(), back).find("neighbour list of 1 for degree 2") !=
+        std::string::npos);
 }

@@ -14,7 +14,8 @@ using namespace flockmap;
 
 namespace {
 
-// Another endpoint's view of the swarm: `inner`, except that `hidden` counts as lost.
+// Another endpoint's view of the swarm: `inner`, except that its failure detector suspects
+// `hidden` (as one process's lease of a peer runs out before another's).
 class DroppedPeerView final : public protocol::Bus {
  public:
   DroppedPeerView(protocol::Bus& inner, core::AgentId hidden) : inner_(inner), hidden_(hidden) {}
@@ -26,6 +27,10 @@ class DroppedPeerView final : public protocol::Bus {
   void publish(const protocol::MeasurementReport& m) override { inner_.publish(m); }
   void publish(const protocol::EstimateReport& m) override { inner_.publish(m); }
   const protocol::Pose* pose(core::AgentId a, core::Step s) override { return inner_.pose(a, s); }
+  const protocol::Pose* latest_pose(core::AgentId a) override { return inner_.latest_pose(a); }
+  const protocol::RoleAnnouncement* join_request(core::AgentId a) override {
+    return inner_.join_request(a);
+  }
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int r) override {
     return inner_.iterate(a, s, r);
   }
@@ -42,11 +47,7 @@ class DroppedPeerView final : public protocol::Bus {
   const protocol::EstimateReport* estimate(core::AgentId a, core::Step s) override {
     return inner_.estimate(a, s);
   }
-  std::vector<core::AgentId> members(core::Step s) override {
-    auto m = inner_.members(s);
-    m.erase(std::remove(m.begin(), m.end(), hidden_), m.end());
-    return m;
-  }
+  bool suspected(core::AgentId a) override { return a == hidden_ || inner_.suspected(a); }
   void release_before(core::Step s) override { inner_.release_before(s); }
 
  private:
@@ -78,7 +79,7 @@ TEST_CASE("an agent that dropped an informed peer the leader kept still passes t
   const protocol::Schedule schedule = scenario::make_schedule(s);
   std::vector<core::AgentId> ids;
   for (core::AgentId a = 0; a < s.agents.count; ++a) ids.push_back(a);
-  sim::InMemoryHub hub(ids);
+  sim::InMemoryHub hub(s.agents.count);
   DroppedPeerView view(hub.agent(observer), dropped);
   const auto starts = s.start_positions();
   std::vector<std::unique_ptr<agent::AgentNode>> nodes;

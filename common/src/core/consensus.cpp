@@ -83,7 +83,9 @@ CellId cursor_cell(const ConsensusState& s, std::size_t pos) {
 
 ConsensusState consensus_update(const NodeView& self, const std::vector<NodeView>& neighbours,
                                 const ConsensusParams& params, int round) {
-  const int degree = static_cast<int>(neighbours.size());
+  // The degree this node announced for the step, not how many neighbours are heard this round:
+  // its neighbours weigh their edge with the same number, so the weights stay symmetric.
+  const int degree = std::max(self.degree, static_cast<int>(neighbours.size()));
   std::vector<Edge> edges;
   edges.reserve(neighbours.size());
   double metropolis_sum = 0.0;
@@ -158,11 +160,12 @@ ConsensusState consensus_update(const NodeView& self, const std::vector<NodeView
         break;
       }
       case WeightDesign::wd2: {
-        if (degree == 0) {
+        // Row-stochastic over the neighbours heard (design 2 is not symmetric anyway).
+        if (edges.empty()) {
           next.x = xi;
         } else {
           const double w_self = vi > 0.0 ? c2 / vi : 0.0;
-          const double w_nb = (1.0 - w_self) / static_cast<double>(degree);
+          const double w_nb = (1.0 - w_self) / static_cast<double>(edges.size());
           double acc = w_self * xi;
           for (std::size_t j = 0; j < edges.size(); ++j) {
             if (at[j]) acc += w_nb * at[j]->x;

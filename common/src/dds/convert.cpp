@@ -1,5 +1,6 @@
 #include "flockmap/dds/convert.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -55,6 +56,43 @@ std::string check_cells(const std::vector<std::int32_t>& cells, const Limits& l,
   return "";
 }
 
+// Membership changes in three parallel sequences (Pose, PoseTrack).
+template <class W>
+void changes_to_wire(const std::vector<protocol::ViewChange>& changes, W& out) {
+  const std::size_t n = changes.size();
+  out.change_agent().resize(n);
+  out.change_join().resize(n);
+  out.change_effective().resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.change_agent()[i] = changes[i].agent;
+    out.change_join()[i] = changes[i].join;
+    out.change_effective()[i] = changes[i].effective;
+  }
+}
+
+template <class W>
+std::string changes_from_wire(const W& w, const Limits& l, std::vector<protocol::ViewChange>& out) {
+  const std::size_t n = w.change_agent().size();
+  if (w.change_join().size() != n || w.change_effective().size() != n) {
+    return "membership change sequences of mismatched length";
+  }
+  // A genuine agent carries at most a change or two per member.
+  if (n > 4 * static_cast<std::size_t>(l.agents) + 8) return "too many membership changes";
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (auto why = check_agent(w.change_agent()[i], l, "membership change of agent");
+        !why.empty()) {
+      return why;
+    }
+    if (w.change_effective()[i] < 0 || w.change_effective()[i] > l.steps) {
+      return "membership change at step " + std::to_string(w.change_effective()[i]) +
+             " outside 0.." + std::to_string(l.steps);
+    }
+    out[i] = {w.change_agent()[i], w.change_join()[i], w.change_effective()[i]};
+  }
+  return "";
+}
+
 template <class... Checks>
 std::string first_failure(const Checks&... checks) {
   for (const std::string* c : {&checks...}) {
@@ -71,14 +109,25 @@ void to_wire(const protocol::Pose& m, wire::Pose& out) {
   set(out.q(), m.q);
   set(out.p(), m.p);
   out.informed(m.informed);
+  out.view(m.view);
+  changes_to_wire(m.changes, out);
 }
 
 std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out) {
   std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l));
   if (!why.empty()) return why;
   if (!finite(w.q()) || !finite(w.p())) return "position or velocity not finite";
-  out = {w.agent(), w.step(), vec(w.q()), vec(w.p()), w.informed()};
-  return "";
+  if (w.view().size() > static_cast<std::size_t>(l.agents + 7) / 8) {
+    return "a view of " + std::to_string(w.view().size()) + " bytes (at most " +
+           std::to_string((l.agents + 7) / 8) + ")";
+  }
+  out.agent = w.agent();
+  out.step = w.step();
+  out.q = vec(w.q());
+  out.p = vec(w.p());
+  out.informed = w.informed();
+  out.view = w.view();
+  return changes_from_wire(w, l, out.changes);
 }
 
 void to_wire(const protocol::Iterate& m, wire::Iterate& out) {
@@ -86,6 +135,7 @@ void to_wire(const protocol::Iterate& m, wire::Iterate& out) {
   out.step(m.step);
   out.round(m.round);
   out.degree(m.degree);
+  out.neighbours().assign(m.neighbours.begin(), m.neighbours.end());
   out.sensing_range(m.sensing_range);
   const std::size_t n = m.cells.size();
   out.cells().resize(n);
@@ -108,6 +158,16 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
     return "round " + std::to_string(w.round()) + " outside 0.." + std::to_string(l.rounds - 1);
   }
   if (w.degree() < 0 || w.degree() >= l.agents) return "degree out of range";
+  if (w.neighbours().size() != static_cast<std::size_t>(w.degree())) {
+    return "a neighbour list of " + std::to_string(w.neighbours().size()) + " for degree " +
+           std::to_string(w.degree());
+  }
+  for (std::size_t i = 0; i < w.neighbours().size(); ++i) {
+    if (auto bad = check_agent(w.neighbours()[i], l, "neighbour"); !bad.empty()) return bad;
+    if (i > 0 && w.neighbours()[i] <= w.neighbours()[i - 1]) {
+      return "neighbour ids not ascending and unique";
+    }
+  }
   if (!(w.sensing_range() > 0.0) || !std::isfinite(w.sensing_range())) {
     return "sensing range not positive";
   }
@@ -119,6 +179,7 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
   out.step = w.step();
   out.round = w.round();
   out.degree = w.degree();
+  out.neighbours.assign(w.neighbours().begin(), w.neighbours().end());
   out.sensing_range = w.sensing_range();
   out.cells.resize(w.cells().size());
   for (std::size_t i = 0; i < w.cells().size(); ++i) {
@@ -146,13 +207,18 @@ std::string from_wire(const wire::LeaderCommand& w, const Limits& l, protocol::L
 void to_wire(const protocol::RoleAnnouncement& m, wire::RoleAnnouncement& out) {
   out.agent(m.agent);
   out.step(m.step);
+  out.join_at(m.join_at);
 }
 
 std::string from_wire(const wire::RoleAnnouncement& w, const Limits& l,
                       protocol::RoleAnnouncement& out) {
   std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l));
   if (!why.empty()) return why;
-  out = {w.agent(), w.step()};
+  if (w.join_at() < -1 || w.join_at() >= l.steps) {
+    return "join step " + std::to_string(w.join_at()) + " outside -1.." +
+           std::to_string(l.steps - 1);
+  }
+  out = {w.agent(), w.step(), w.join_at()};
   return "";
 }
 
@@ -250,6 +316,12 @@ void to_wire(const std::vector<protocol::Pose>& track, wire::PoseTrack& out) {
     out.vy()[i] = track[i].p.y();
     out.informed()[i] = track[i].informed;
   }
+  // The union of the poses' changes (they repeat from pose to pose).
+  std::vector<protocol::ViewChange> all;
+  for (const auto& p : track) all.insert(all.end(), p.changes.begin(), p.changes.end());
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  changes_to_wire(all, out);
 }
 
 std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<protocol::Pose>& out) {
@@ -276,13 +348,18 @@ std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<pro
       if (!std::isfinite(d)) return "position or velocity not finite";
     }
   }
+  std::vector<protocol::ViewChange> changes;
+  if (auto why_changes = changes_from_wire(w, l, changes); !why_changes.empty()) return why_changes;
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    out[i] = {w.agent(),
-              w.first_step() + static_cast<core::Step>(i),
-              {w.x()[i], w.y()[i]},
-              {w.vx()[i], w.vy()[i]},
-              w.informed()[i]};
+    auto& p = out[i];
+    p.agent = w.agent();
+    p.step = w.first_step() + static_cast<core::Step>(i);
+    p.q = {w.x()[i], w.y()[i]};
+    p.p = {w.vx()[i], w.vy()[i]};
+    p.informed = w.informed()[i];
+    p.view.clear();  // tracks carry no views
+    p.changes = changes;
   }
   return "";
 }

@@ -127,7 +127,7 @@ class DdsBus::Impl {
   void write(const std::string& topic, const Wire& w);
   void count_bytes(const std::string& topic, std::size_t bytes) {
     std::lock_guard<std::mutex> held(bus_.mutex_);
-    bus_.counters_[topic].bytes_sent += bytes;
+    bus_.counters_.at(topic).bytes_sent += bytes;
   }
   // Converts and writes, through one wire object per type and thread (see to_wire()).
   template <class Msg>
@@ -148,7 +148,7 @@ class DdsBus::Impl {
            std::function<std::string(const Wire&, const Sender&)> accept)
         : impl_(impl),
           topic_(std::move(topic)),
-          counters_(impl.bus_.counters_[topic_]),
+          counters_(impl.bus_.counters_.at(topic_)),
           accept_(std::move(accept)) {}
     void on_data_available(fdds::DataReader* reader) override {
       // One object per type and thread, reused: see to_wire().
@@ -283,7 +283,6 @@ void DdsBus::Impl::add_writer(const std::string& topic_name) {
       publisher_->create_datawriter(topics_.at(topic_name), writer_qos(plan, bus_.limits_.agents));
   if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
   writers_[topic_name] = w;
-  bus_.counters_[topic_name];  // listed (at 0) even if nothing is ever sent
 }
 
 template <class Wire>
@@ -295,7 +294,6 @@ void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescript
       description, reader_qos(plan), listener.get(), fdds::StatusMask::data_available());
   if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);
   listeners_.push_back(std::move(listener));
-  bus_.counters_[topic_name];  // listed (at 0) even if nothing ever arrives
 }
 
 template <class Wire>
@@ -321,6 +319,12 @@ void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
 
 DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Limits& limits)
     : role_(role), id_(id), limits_(limits) {
+  // Every counter exists before the first reader does: a reader's listener may run (on a DDS
+  // thread) while later readers are still being created, and must never see the map change.
+  for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
+                        kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic}) {
+    counters_[t];
+  }
   impl_ = std::make_unique<Impl>(*this, options);
   Impl& io = *impl_;
 
@@ -471,7 +475,7 @@ bool DdsBus::accept_sender(const std::string& /*topic*/, const std::string& send
 }
 
 void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
-  ++counters_[topic].rejected;
+  ++counters_.at(topic).rejected;
   // Say so, but not a thousand times: the first few of each reason.
   const std::string key = topic + ": " + why;
   if (++reject_reasons_logged_[key] <= 3) {
@@ -481,7 +485,15 @@ void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
   }
 }
 
-void DdsBus::on_participant(const std::string& name, bool /*alive*/) { seen_names_.insert(name); }
+void DdsBus::on_participant(const std::string& name, bool /*alive*/) {
+  seen_names_.insert(name);
+  gone_names_.erase(name);  // it came back (a paused process resumed, a link healed)
+  const core::AgentId a = agent_of(name);
+  if (a >= 0 && lost_.erase(a) > 0) {
+    ++returns_;
+    spdlog::info("{} answers again", name);
+  }
+}
 
 void DdsBus::on_participant_left(const std::string& name, bool dropped) {
   gone_names_.insert(name);
@@ -510,6 +522,10 @@ void DdsBus::await(const std::vector<core::AgentId>& agents) {
 }
 
 void DdsBus::on_accepted(core::AgentId sender) {
+  if (sender >= 0 && lost_.erase(sender) > 0) {
+    ++returns_;
+    spdlog::info("{} answers again", participant_name(Role::agent, sender));
+  }
   // While the runner waits for samples of particular agents, only the last of them can
   // unblock it: one wake-up per round instead of one per sample. A sample of anyone else (the
   // leader, the monitor) always wakes it, as does everything when it waits for no agent.
@@ -546,6 +562,7 @@ std::vector<core::AgentId> DdsBus::laggards(const std::vector<core::AgentId>& am
 
 void DdsBus::declare_lost(core::AgentId a, const std::string& reason) {
   if (lost_.insert(a).second) {
+    spdlog::warn("{}: {}", participant_name(Role::agent, a), reason);
     losses_.emplace_back(a, reason);
     ++events_;
     changed_.notify_all();
@@ -587,7 +604,7 @@ void DdsBus::wake() {
 // deliver to a reader of the same process synchronously, from inside write().
 template <class Msg>
 void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
-  ++counters_[topic].sent;
+  ++counters_.at(topic).sent;
   if (self_read) mailbox_.put(m);
   outbox_.emplace_back([this, topic, m] { impl_->send(topic, m); });
 }
@@ -597,7 +614,7 @@ void DdsBus::publish(const protocol::Pose& m) {
   // And, every few steps, the poses since the last track, for the monitor (see PoseTrack).
   track_.push_back(m);
   if (m.step % std::max(1, limits_.track_every) == 0 || m.step >= limits_.steps - 1) {
-    ++counters_[kTrackTopic].sent;
+    ++counters_.at(kTrackTopic).sent;
     outbox_.emplace_back([this, track = std::move(track_)] { impl_->send(kTrackTopic, track); });
     track_.clear();
   }
@@ -612,7 +629,7 @@ void DdsBus::publish(const protocol::MeasurementReport& m) { post(kMeasurementTo
 void DdsBus::publish(const protocol::EstimateReport& m) { post(kEstimateTopic, m, false); }
 
 void DdsBus::publish_map(const wire::GlobalMap& m) {
-  ++counters_[kMapTopic].sent;
+  ++counters_.at(kMapTopic).sent;
   outbox_.emplace_back([this, m] {
     impl_->count_bytes(kMapTopic, wire::GlobalMap::getCdrSerializedSize(m) + 4);
     impl_->write(kMapTopic, m);
@@ -646,13 +663,11 @@ const protocol::EstimateReport* DdsBus::estimate(core::AgentId a, core::Step s) 
   return mailbox_.estimate(a, s);
 }
 
-std::vector<core::AgentId> DdsBus::members(core::Step /*step*/) {
-  std::vector<core::AgentId> out;
-  out.reserve(static_cast<std::size_t>(limits_.agents));
-  for (core::AgentId a = 0; a < limits_.agents; ++a) {
-    if (lost_.count(a) == 0) out.push_back(a);
-  }
-  return out;
+bool DdsBus::suspected(core::AgentId a) { return lost_.count(a) > 0; }
+
+const protocol::Pose* DdsBus::latest_pose(core::AgentId a) { return mailbox_.latest_pose(a); }
+const protocol::RoleAnnouncement* DdsBus::join_request(core::AgentId a) {
+  return mailbox_.join_request(a);
 }
 
 void DdsBus::release_before(core::Step step) { mailbox_.release_before(step); }

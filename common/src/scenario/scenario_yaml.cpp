@@ -378,12 +378,17 @@ void read_grid(const Reader& r, const YAML::Node& node, Scenario& s) {
 void read_agents(const Reader& r, const YAML::Node& node, Scenario& s) {
   r.check_keys(
       node, "agents",
-      {"count", "informed", "start_region", "positions", "sensing_range", "comm_range",
-       "sense_every", "estimate_every"},
+      {"count", "capacity", "informed", "start_region", "positions", "sensing_range",
+       "comm_range", "sense_every", "estimate_every"},
       {"count", "informed", "sensing_range", "comm_range", "sense_every", "estimate_every"});
   auto& a = s.agents;
   a.count = r.small_integer(node["count"], "agents.count", 1);
   const auto n = static_cast<std::size_t>(a.count);
+  a.capacity = node["capacity"] ? r.small_integer(node["capacity"], "agents.capacity", 1) : a.count;
+  if (a.capacity < a.count) {
+    r.fail("agents.capacity",
+           fmt::format("{} is fewer than agents.count = {}", a.capacity, a.count));
+  }
 
   a.informed = r.small_integer(node["informed"], "agents.informed", 0);
   if (a.informed > a.count) {
@@ -664,6 +669,8 @@ void apply_overrides(Scenario& s, const Overrides& o) {
       s.agents.start_y_min =
           s.agents.start_y_max - f * (s.agents.start_y_max - s.agents.start_y_min);
     }
+    // Spare ids for joining agents stay spare.
+    s.agents.capacity = n + std::max(0, s.agents.capacity - s.agents.count);
     s.agents.count = n;
   }
   if (o.seed) s.seed = *o.seed;
@@ -702,6 +709,7 @@ std::string to_yaml(const Scenario& s) {
   const auto& a = s.agents;
   line("agents:");
   line(fmt::format("  count: {}", a.count));
+  line(fmt::format("  capacity: {}", a.capacity));
   line(fmt::format("  informed: {}", a.informed));
   if (!a.positions.empty()) {
     line("  positions:");

@@ -46,7 +46,8 @@ class AgentNode {
   protocol::MeasurementReport sense(core::Step t);
   /// The current consensus iterate, to send to the neighbours.
   protocol::Iterate iterate(core::Step t, int round) const;
-  /// One consensus round with the neighbours' iterates of that round, in neighbours() order.
+  /// One consensus round with the neighbours' iterates of that round, in neighbours() order
+  /// (a subset of them if some were not heard: the weights keep the degree this agent sent).
   void consensus_round(const std::vector<const protocol::Iterate*>& neighbour_iterates, int round);
   /// Ends the step's consensus and folds its result into the temporal fusion.
   void finish_consensus();
@@ -55,6 +56,8 @@ class AgentNode {
 
   /// The leader chose this agent: remember q_j(0) and q_t(0) for Algorithm 2.
   void become_informed(const protocol::LeaderCommand& first);
+  /// No longer informed (the agent left the swarm and joins it again as an uninformed one).
+  void leave_role();
   /// Computes u_i (with the leader's command if informed) and integrates one step.
   void control(const protocol::LeaderCommand* command);
 

@@ -1,7 +1,11 @@
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "flockmap/agent/agent_node.hpp"
 #include "flockmap/protocol/bus.hpp"
+#include "flockmap/protocol/membership.hpp"
 #include "flockmap/protocol/schedule.hpp"
 
 namespace flockmap::agent {
@@ -10,21 +14,26 @@ namespace flockmap::agent {
 /// does everything the received samples allow and returns; the owner calls it again when
 /// something new has arrived (the in-memory swarm: round-robin; a process: after a wait).
 ///
-/// Per step t: publish pose(t); wait for pose(t) of every member; at a selection step, take
-/// the leader's command if one came and announce it, then wait until min(k, members)
-/// announcements are in; at a sensing step, measure and run `rounds` consensus rounds,
-/// waiting each round for the neighbours' iterates only; publish the fused map when due;
-/// if informed, wait for the leader's command of step t; control and integrate.
+/// Per step t: publish pose(t) (with this agent's view of step t and the membership changes
+/// it knows of); wait for pose(t) of every agreed member it does not suspect; at a selection
+/// step, take the leader's command if one came and announce it, then wait until min(k,
+/// members) announcements are in; at a sensing step, measure and run `rounds` consensus
+/// rounds, waiting each round for the iterates of the neighbours that list this agent too;
+/// publish the fused map when due; if informed, wait for the leader's command of step t;
+/// control and integrate.
 ///
-/// A member the bus reports lost while we wait is no longer waited for (the transport
-/// decides; the in-memory bus never loses anyone). An agent the leader chooses after a loss
-/// takes its first command when it arrives.
+/// Membership is the protocol's (protocol::Membership): a member this agent suspects is not
+/// waited for and is proposed to leave; agents asking to join are proposed to join. An agent
+/// that finds itself out of the agreed view (the others dropped it while it did not answer),
+/// or that starts as a joiner, asks to join and resumes at the step the swarm admits it.
 class AgentRunner {
  public:
-  enum class Phase { pose, poses, roles, iterates, command, finished };
+  enum class Phase { pose, poses, roles, iterates, command, joining, finished };
 
-  /// @pre node and bus outlive the runner.
-  AgentRunner(AgentNode& node, protocol::Bus& bus, const protocol::Schedule& schedule);
+  /// @pre node and bus outlive the runner. `join`: this agent starts into a running swarm
+  /// (it is not one of the members of step 0).
+  AgentRunner(AgentNode& node, protocol::Bus& bus, const protocol::Schedule& schedule,
+              bool join = false);
 
   /// Advances as far as possible; true if anything happened.
   bool poll();
@@ -33,26 +42,43 @@ class AgentRunner {
   core::Step step() const { return step_; }
   Phase phase() const { return phase_; }
   int round() const { return round_; }
+  /// Whether this agent is (for now) outside the swarm, asking to join.
+  bool joining() const { return phase_ == Phase::joining; }
   /// The members of the current step.
-  const std::vector<core::AgentId>& members() const { return members_; }
+  const std::vector<core::AgentId>& members() const { return roster_.members; }
   /// The agents whose samples the last poll() was waiting for (empty: waiting for the leader,
   /// or not waiting).
   const std::vector<core::AgentId>& waiting_for() const { return waiting_for_; }
+  const protocol::Membership& membership() const { return membership_; }
+  /// How often this agent was admitted into a running swarm, and the steps it was out of it.
+  int joins() const { return joins_; }
+  core::Step steps_out() const { return steps_out_; }
 
  private:
   bool advance();
+  bool advance_join();
   void start_sensing_or_control();
   void enter_command_phase();
+  void publish_pose();
+  bool dropped_by_others();
+  void leave_swarm();
+  void take_join_requests();
 
   AgentNode& node_;
   protocol::Bus& bus_;
   protocol::Schedule schedule_;
+  protocol::Membership membership_;
   Phase phase_ = Phase::pose;
   core::Step step_ = 0;
   int round_ = 0;
   bool announced_ = false;
-  std::vector<core::AgentId> members_;
+  protocol::Roster roster_;
+  std::vector<core::AgentId> excluded_;  ///< sorted: neighbours left out of this step's rounds
   std::vector<core::AgentId> waiting_for_;
+  core::Step join_at_ = -1;  ///< the step this agent asked to join at (joining)
+  core::Step left_step_ = 0;
+  int joins_ = 0;
+  core::Step steps_out_ = 0;
 };
 
 const char* to_string(AgentRunner::Phase p);

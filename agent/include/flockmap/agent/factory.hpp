@@ -11,6 +11,10 @@ namespace flockmap::agent {
 /// Agent `id`'s configuration from the scenario.
 AgentConfig agent_config(const scenario::Scenario& s, core::AgentId id);
 
+/// Where agent `id` starts: its scenario start position; an id beyond agents.count (a
+/// joining agent) starts where agent id % count started.
+core::Vec2 start_position(const scenario::Scenario& s, core::AgentId id);
+
 /// Agent `id` with a simulated sensor over `truth`, starting at its scenario start position
 /// at rest. @pre grid outlives the node; truth->size() == grid.size().
 std::unique_ptr<AgentNode> make_simulated_agent(const scenario::Scenario& s, core::AgentId id,

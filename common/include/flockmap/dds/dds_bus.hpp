@@ -56,14 +56,16 @@ class DdsBus final : public protocol::Bus {
   void publish_map(const wire::GlobalMap& m);
 
   const protocol::Pose* pose(core::AgentId a, core::Step s) override;
+  const protocol::Pose* latest_pose(core::AgentId a) override;
+  const protocol::RoleAnnouncement* join_request(core::AgentId a) override;
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override;
   const protocol::LeaderCommand* leader_command(core::Step s) override;
   bool role(core::AgentId a, core::Step s) override;
   const protocol::LeaderState* leader_state(core::Step s) override;
   const protocol::MeasurementReport* measurement(core::AgentId a, core::Step s) override;
   const protocol::EstimateReport* estimate(core::AgentId a, core::Step s) override;
-  /// Every agent not (yet) known to be lost.
-  std::vector<core::AgentId> members(core::Step step) override;
+  /// Lost (lease expired, left early, or timed out) and not heard from since.
+  bool suspected(core::AgentId a) override;
   void release_before(core::Step step) override;
 
   /// Writes what was published since the last flush. Call it without holding lock(), after
@@ -93,11 +95,15 @@ class DdsBus final : public protocol::Bus {
   /// stopped sending first are the cause, the others are waiting too. @pre lock() held.
   std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
 
-  /// Drops agent `a` from the membership (a timeout decided it). @pre lock() held.
+  /// Suspects agent `a` (a timeout decided it) until it is heard from again. @pre lock() held.
   void declare_lost(core::AgentId a, const std::string& reason);
-  /// Agents lost so far with the reason, in the order they were lost. @pre lock() held.
+  /// Every loss so far with the reason, in the order noticed (an agent that answered again and
+  /// was lost again is listed twice). @pre lock() held.
   const std::vector<std::pair<core::AgentId, std::string>>& losses() const { return losses_; }
-  /// Whether the participant of this role has been seen, and whether it has gone since.
+  /// Agents that answered again after a loss (count of such returns). @pre lock() held.
+  std::uint64_t returns() const { return returns_; }
+  /// Whether the participant of this role has been seen, and whether it has gone since (and
+  /// not come back).
   bool seen(Role r, core::AgentId id = 0) const;
   bool gone(Role r, core::AgentId id = 0) const;
   /// Agents whose participants have been discovered. @pre lock() held.
@@ -139,7 +145,8 @@ class DdsBus final : public protocol::Bus {
   int awaited_count_ = 0;
   core::Step monitor_step_ = -1;
   protocol::Mailbox mailbox_;
-  std::set<core::AgentId> lost_;
+  std::set<core::AgentId> lost_;  ///< suspected now
+  std::uint64_t returns_ = 0;
   std::map<core::AgentId, core::Step> last_pose_step_;
   /// Latest (step, round) heard from each agent: a pose counts as round -1 of its step.
   std::map<core::AgentId, std::pair<core::Step, int>> progress_;

@@ -22,6 +22,8 @@ struct LoopOptions {
   /// Whether this endpoint cannot go on without the leader / the monitor.
   bool needs_leader = true;
   bool needs_monitor = true;
+  /// This agent joins a running swarm: it waits for nobody at start-up.
+  bool joining = false;
 };
 
 enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, nobody_came };
@@ -50,7 +52,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     auto held = bus.lock();
     const auto deadline = clock::now() + std::chrono::duration<double>(o.startup_seconds);
     while (!stop) {
-      const bool agents_in = bus.agents_seen() + (bus.role() == Role::agent ? 1 : 0) >= agents;
+      const bool agents_in = o.joining || bus.agents_seen() + (bus.role() == Role::agent ? 1 : 0) >= agents;
       const bool leader_in =
           !o.needs_leader || bus.role() == Role::leader || bus.seen(Role::leader);
       const bool monitor_in =
@@ -84,7 +86,6 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       if (o.needs_monitor && bus.role() != Role::monitor && bus.gone(Role::monitor)) {
         return LoopResult::monitor_lost;
       }
-      if (bus.members(0).empty()) return LoopResult::nobody_came;
       progressed = runner.poll();
       if (progressed && after_poll) after_poll();
       done = runner.finished();

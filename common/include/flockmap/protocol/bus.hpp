@@ -26,18 +26,24 @@ class Bus {
   virtual void publish(const EstimateReport& m) = 0;
 
   virtual const Pose* pose(AgentId agent, Step step) = 0;
+  /// The pose of `agent` with the highest step received so far (never released), or nullptr.
+  virtual const Pose* latest_pose(AgentId agent) = 0;
   virtual const Iterate* iterate(AgentId agent, Step step, int round) = 0;
   /// The command addressed to this endpoint for `step` (agents only).
   virtual const LeaderCommand* leader_command(Step step) = 0;
   virtual bool role(AgentId agent, Step step) = 0;
   virtual const LeaderState* leader_state(Step step) = 0;
+  /// The latest request of agent `a` to join the swarm, or nullptr.
+  virtual const RoleAnnouncement* join_request(AgentId agent) = 0;
   virtual const MeasurementReport* measurement(AgentId agent, Step step) = 0;
   virtual const EstimateReport* estimate(AgentId agent, Step step) = 0;
 
-  /// The agents this endpoint takes as alive at `step`, sorted by id. A transport may remove
-  /// a dead agent; it does so only for steps it has not yet been asked about, by one rule
-  /// every endpoint applies, so all endpoints agree on the members of every step.
-  virtual std::vector<AgentId> members(Step step) = 0;
+  /// The transport's failure detector: whether this endpoint now takes agent `a` for gone
+  /// (its participant stopped answering, or it sent nothing we waited for in a long time).
+  /// Local and revocable: true again turns false when `a` is heard from. It decides nothing
+  /// by itself: an endpoint that suspects a member stops waiting for it and proposes that it
+  /// leave; who is a member of which step is the protocol's agreed rule (Membership).
+  virtual bool suspected(AgentId agent) = 0;
 
   /// Samples of steps before `step` are no longer needed by this endpoint.
   virtual void release_before(Step step) = 0;

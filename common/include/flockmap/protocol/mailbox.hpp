@@ -13,12 +13,30 @@ namespace flockmap::protocol {
 /// with the same key is refused (the first one stays) and counted.
 class Mailbox {
  public:
-  bool put(const Pose& m) { return insert(poses_, std::make_pair(m.step, m.agent), m); }
+  bool put(const Pose& m) {
+    if (!insert(poses_, std::make_pair(m.step, m.agent), m)) return false;
+    auto it = latest_.find(m.agent);
+    if (it == latest_.end()) {
+      latest_.emplace(m.agent, m);
+    } else if (it->second.step < m.step) {
+      it->second = m;
+    }
+    return true;
+  }
   bool put(const Iterate& m) {
     return insert(iterates_, std::make_tuple(m.step, m.round, m.agent), m);
   }
   bool put(const LeaderCommand& m) { return insert(commands_, m.step, m); }
-  bool put(const RoleAnnouncement& m) { return insert(roles_, std::make_pair(m.step, m.agent), m); }
+  bool put(const RoleAnnouncement& m) {
+    if (m.join_at >= 0) {
+      // Only the latest request of each agent matters; they are never released by step.
+      auto& r = join_requests_[m.agent];
+      if (r.step > m.step && r.join_at >= 0) return false;
+      r = m;
+      return true;
+    }
+    return insert(roles_, std::make_pair(m.step, m.agent), m);
+  }
   bool put(const LeaderState& m) { return insert(leader_states_, m.step, m); }
   bool put(const MeasurementReport& m) {
     return insert(measurements_, std::make_pair(m.step, m.agent), m);
@@ -41,12 +59,16 @@ class Mailbox {
   }
 
   const Pose* pose(AgentId a, Step s) const { return find(poses_, std::make_pair(s, a)); }
+  /// The pose of `a` with the highest step ever received (kept past release_before).
+  const Pose* latest_pose(AgentId a) const { return find(latest_, a); }
   const Iterate* iterate(AgentId a, Step s, int round) const {
     return find(iterates_, std::make_tuple(s, static_cast<std::int32_t>(round), a));
   }
   const LeaderCommand* leader_command(Step s) const { return find(commands_, s); }
   bool role(AgentId a, Step s) const { return find(roles_, std::make_pair(s, a)) != nullptr; }
   const LeaderState* leader_state(Step s) const { return find(leader_states_, s); }
+  /// The latest request of `a` to join (RoleAnnouncement::join_at >= 0), or nullptr.
+  const RoleAnnouncement* join_request(AgentId a) const { return find(join_requests_, a); }
   const MeasurementReport* measurement(AgentId a, Step s) const {
     return find(measurements_, std::make_pair(s, a));
   }
@@ -76,10 +98,12 @@ class Mailbox {
   }
 
   std::map<std::pair<Step, AgentId>, Pose> poses_;
+  std::map<AgentId, Pose> latest_;
   std::map<std::tuple<Step, std::int32_t, AgentId>, Iterate> iterates_;
   std::map<Step, LeaderCommand> commands_;
   std::map<std::pair<Step, AgentId>, RoleAnnouncement> roles_;
   std::map<Step, LeaderState> leader_states_;
+  std::map<AgentId, RoleAnnouncement> join_requests_;
   std::map<std::pair<Step, AgentId>, MeasurementReport> measurements_;
   std::map<std::pair<Step, AgentId>, EstimateReport> estimates_;
   std::uint64_t duplicates_ = 0;

@@ -6,6 +6,7 @@
 #include "flockmap/core/consensus.hpp"
 #include "flockmap/core/measurement.hpp"
 #include "flockmap/core/types.hpp"
+#include "flockmap/protocol/membership.hpp"
 
 /// The messages of the lock-step protocol, in core types. Every transport (the in-memory bus
 /// of the reference, DDS in the processes) carries exactly these; the IDL mirrors them.
@@ -22,6 +23,10 @@ struct Pose {
   Vec2 q = Vec2::Zero();
   Vec2 p = Vec2::Zero();
   bool informed = false;  ///< the agent followed a leader command at an earlier step
+  /// The sender's agreed view of step `step` (Membership::bits) and the membership changes it
+  /// knows of that are still to take effect (Membership::pending).
+  std::vector<std::uint8_t> view;
+  std::vector<ViewChange> changes;
 };
 
 /// Each agent, every consensus round of a sensing step: its filter state at that round.
@@ -30,6 +35,9 @@ struct Iterate {
   Step step = 0;
   std::int32_t round = 0;
   std::int32_t degree = 0;     ///< |N(t)| of the sender
+  /// N(t) of the sender, sorted: a receiver uses the iterate only if it is listed (mutual
+  /// inclusion keeps the weights symmetric when two agents' views of step t differ).
+  std::vector<AgentId> neighbours;
   double sensing_range = 1.0;  ///< r_s of the sender (weight design 1 needs it)
   core::ConsensusState cells;
 };
@@ -45,9 +53,13 @@ struct LeaderCommand {
 /// An agent that received its first leader command at a selection step says so, so that
 /// every agent knows when the informed set of that step is complete (the leader itself never
 /// talks to uninformed agents).
+///
+/// With join_at >= 0 it is instead a request to join the swarm (again) from step join_at: an
+/// agent started into a running swarm, or one the others dropped while it did not answer.
 struct RoleAnnouncement {
   AgentId agent = 0;
   Step step = 0;
+  Step join_at = -1;
 };
 
 /// Leader to the monitor and tools, every step.

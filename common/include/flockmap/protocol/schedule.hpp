@@ -7,7 +7,10 @@ namespace flockmap::protocol {
 /// When things happen in the lock-step protocol; every endpoint derives the same schedule
 /// from the scenario, so no one has to be told.
 struct Schedule {
-  int agents = 0;        ///< agent ids 0 .. agents-1
+  int agents = 0;        ///< agent ids 0 .. agents-1 start the run
+  int capacity = 0;      ///< ids 0 .. capacity-1 may take part (joining agents: agents ..)
+  /// A membership change proposed at step t takes effect at t + view_delay (Membership).
+  int view_delay = 3;
   core::Step steps = 1;  ///< steps 0 .. steps-1
   int sense_every = 1;   ///< a sensing step (measure, consensus, fuse) when step % sense_every == 0
   int estimate_every = 1;  ///< agents publish their fused map when step % estimate_every == 0

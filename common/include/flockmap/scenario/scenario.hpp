@@ -36,6 +36,9 @@ struct Scenario {
 
   struct AgentsSpec {
     int count = 7;
+    /// Agent ids 0 .. capacity-1 may take part (agents joining a running swarm use the ids
+    /// from count on); readers and limits are sized from it. Default: count.
+    int capacity = 0;
     /// Either explicit start positions (size == count) or a start region sampled with the seed.
     std::vector<core::Vec2> positions;
     double start_x_min = 0, start_x_max = 0, start_y_min = 0, start_y_max = 0;

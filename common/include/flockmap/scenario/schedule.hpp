@@ -1,5 +1,7 @@
 #pragma once
 
+#include <algorithm>
+
 #include "flockmap/protocol/schedule.hpp"
 #include "flockmap/scenario/scenario.hpp"
 
@@ -9,6 +11,7 @@ namespace flockmap::scenario {
 inline protocol::Schedule make_schedule(const Scenario& s) {
   protocol::Schedule out;
   out.agents = s.agents.count;
+  out.capacity = std::max(s.agents.capacity, s.agents.count);
   out.steps = s.total_steps();
   out.sense_every = s.agents.sense_every;
   out.estimate_every = s.agents.estimate_every;

@@ -5,6 +5,7 @@
 
 #include "flockmap/core/path.hpp"
 #include "flockmap/protocol/bus.hpp"
+#include "flockmap/protocol/membership.hpp"
 #include "flockmap/protocol/schedule.hpp"
 
 namespace flockmap::leader {
@@ -34,6 +35,7 @@ class LeaderRunner {
   const core::SweepPath& path() const { return path_; }
   /// Agents whose pose the last poll() was waiting for.
   const std::vector<core::AgentId>& waiting_for() const { return waiting_for_; }
+  const protocol::Membership& membership() const { return membership_; }
   /// Informed agents chosen after a loss, over the whole run.
   int replacements() const { return replacements_; }
 
@@ -52,6 +54,7 @@ class LeaderRunner {
   int lookahead_;
   core::Step sent_through_ = -1;        ///< commands went out up to this step
   std::vector<core::AgentId> sent_to_;  ///< sorted: to these agents
+  protocol::Membership membership_;
   std::function<bool(core::Step)> gate_;
   bool gated_ = false;
 };

@@ -4,6 +4,7 @@
 
 #include "flockmap/monitor/monitor_node.hpp"
 #include "flockmap/protocol/bus.hpp"
+#include "flockmap/protocol/membership.hpp"
 #include "flockmap/protocol/schedule.hpp"
 
 namespace flockmap::monitor {
@@ -29,6 +30,7 @@ class MonitorRunner {
   bool finished() const { return step_ >= schedule_.steps; }
   core::Step step() const { return step_; }
   const SeriesRow& last_row() const { return last_row_; }
+  const protocol::Membership& membership() const { return membership_; }
   /// Agents whose samples the last poll() was waiting for (empty: the leader's state).
   const std::vector<core::AgentId>& waiting_for() const { return waiting_for_; }
 
@@ -42,6 +44,7 @@ class MonitorRunner {
   core::Step step_ = 0;
   SeriesRow last_row_;
   std::vector<core::AgentId> waiting_for_;
+  protocol::Membership membership_;
 };
 
 }  // namespace flockmap::monitor

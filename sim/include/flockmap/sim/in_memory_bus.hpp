@@ -21,10 +21,13 @@ struct TopicCounts {
 };
 
 /// The reference transport: one process, every endpoint sees every broadcast sample at once;
-/// leader commands reach their recipient only. Membership is fixed (nobody dies in-process).
+/// leader commands reach their recipient only. Its failure detector is the owner's word:
+/// set_down() marks an agent that stopped (killed or paused); every endpoint suspects it once
+/// detect_passes() passes (tick()) have gone by, and no longer once it is up again.
 class InMemoryHub {
  public:
-  explicit InMemoryHub(std::vector<core::AgentId> members);
+  /// Endpoints for agent ids 0 .. capacity-1.
+  explicit InMemoryHub(int capacity);
   ~InMemoryHub();
   InMemoryHub(const InMemoryHub&) = delete;
   InMemoryHub& operator=(const InMemoryHub&) = delete;
@@ -33,6 +36,16 @@ class InMemoryHub {
   protocol::Bus& agent(core::AgentId id);
   /// The endpoint of the leader or the monitor (no leader commands).
   protocol::Bus& observer();
+
+  /// The failure detector (see the class comment).
+  void set_down(core::AgentId a, bool down);
+  bool down(core::AgentId a) const;
+  void tick() { ++pass_; }
+  bool suspected(core::AgentId a) const;
+  void set_detect_passes(int passes) { detect_passes_ = passes; }
+  int detect_passes() const { return detect_passes_; }
+  /// Whether an agent is down and not yet suspected (the swarm waits for the detector).
+  bool detection_pending() const;
 
   /// Drops samples of steps before `step` (when every endpoint is past them).
   void release_before(core::Step step);
@@ -49,7 +62,10 @@ class InMemoryHub {
   class Endpoint;
   friend class Endpoint;
 
-  std::vector<core::AgentId> members_;
+  int capacity_;
+  std::vector<long> down_since_;  ///< per agent: the pass it went down, or -1
+  long pass_ = 0;
+  int detect_passes_ = 20;
   protocol::Mailbox shared_;
   std::map<core::AgentId, protocol::Mailbox> commands_;
   std::map<core::AgentId, std::unique_ptr<Endpoint>> agent_endpoints_;

@@ -16,6 +16,21 @@
 
 namespace flockmap::sim {
 
+/// A fault given to an in-process swarm, at a step of the agent concerned. Deterministic:
+/// the same faults on the same scenario give the same bits.
+struct Fault {
+  enum class Kind {
+    crash,  ///< the agent stops at `step` for good
+    pause,  ///< the agent stops at `step` for `passes` passes of the swarm, then answers again
+    join,   ///< the agent (an id from agents.count on, within agents.capacity) starts when
+            ///< the swarm reaches `step`, asking to join
+  };
+  Kind kind = Kind::crash;
+  core::AgentId agent = 0;
+  core::Step step = 0;
+  int passes = 0;
+};
+
 /// The whole swarm in one process: N agents, the leader and the monitor, each driven by its
 /// own runner over an in-memory hub, exactly as the processes are driven over DDS.
 class InProcessSwarm {
@@ -28,6 +43,12 @@ class InProcessSwarm {
   /// leader, monitor. The results must not change: nothing may depend on delivery order.
   void shuffle_poll_order(std::uint64_t seed);
 
+  /// Gives the swarm a fault (before run()). Throws std::invalid_argument for an agent that
+  /// is not there (or, for a join, that is already there).
+  void add_fault(const Fault& f);
+  /// Passes of the swarm before every endpoint suspects a stopped agent (default 20).
+  void set_detect_passes(int passes) { hub_.set_detect_passes(passes); }
+
   /// Runs every step. Throws std::logic_error if no runner can progress (a protocol bug).
   void run();
   /// Runs until the monitor has completed `steps` steps (or the run ends); returns whether
@@ -36,6 +57,10 @@ class InProcessSwarm {
 
   const monitor::MonitorNode& monitor() const { return *monitor_node_; }
   const std::vector<std::unique_ptr<agent::AgentNode>>& agents() const { return agents_; }
+  const std::vector<std::unique_ptr<agent::AgentRunner>>& agent_runners() const {
+    return agent_runners_;
+  }
+  const monitor::MonitorRunner& monitor_runner() const { return *monitor_runner_; }
   const leader::LeaderRunner& leader() const { return *leader_; }
   const InMemoryHub& hub() const { return hub_; }
   InMemoryHub& hub() { return hub_; }
@@ -44,6 +69,16 @@ class InProcessSwarm {
 
  private:
   bool all_finished() const;
+  bool poll_agent(std::size_t i);
+  struct SlotState {
+    std::vector<Fault> faults;
+    bool crashed = false;
+    bool started = true;
+    long paused_until = -1;  ///< pass at which a pause ends (-1: not paused)
+    std::size_t next_pause = 0;
+  };
+  std::vector<SlotState> slots_;
+  long pass_ = 0;
   std::string describe_stall() const;
 
   scenario::Scenario scenario_;

@@ -1,0 +1,155 @@
+#include "flockmap/protocol/membership.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "flockmap/protocol/bus.hpp"
+
+namespace flockmap::protocol {
+
+Membership::Membership(int capacity, int delay, std::vector<AgentId> initial, Step first_step)
+    : capacity_(capacity), delay_(delay), view_step_(first_step), members_(std::move(initial)) {
+  if (delay_ < 2) throw std::invalid_argument("membership delay must be at least 2 steps");
+  std::sort(members_.begin(), members_.end());
+  members_.erase(std::unique(members_.begin(), members_.end()), members_.end());
+  for (AgentId a : members_) {
+    if (a < 0 || a >= capacity_) {
+      throw std::invalid_argument("agent " + std::to_string(a) + " is beyond the capacity " +
+                                  std::to_string(capacity_));
+    }
+  }
+}
+
+void Membership::advance_to(Step s) {
+  if (s <= view_step_) return;
+  // Changes with effective step in (view_step_, s], in their order (leave before join).
+  const auto first = all_.lower_bound(ViewChange{-1, false, view_step_ + 1});
+  const auto last = all_.lower_bound(ViewChange{-1, false, s + 1});
+  for (auto it = first; it != last; ++it) {
+    const auto pos = std::lower_bound(members_.begin(), members_.end(), it->agent);
+    const bool in = pos != members_.end() && *pos == it->agent;
+    if (it->join && !in) members_.insert(pos, it->agent);
+    if (!it->join && in) members_.erase(pos);
+  }
+  view_step_ = s;
+}
+
+const std::vector<AgentId>& Membership::members(Step s) {
+  advance_to(s);
+  return members_;
+}
+
+bool Membership::member(AgentId a, Step s) {
+  const auto& m = members(s);
+  return std::binary_search(m.begin(), m.end(), a);
+}
+
+bool Membership::add(const ViewChange& c) { return all_.insert(c).second; }
+
+int Membership::learn(const std::vector<ViewChange>& changes, Step now) {
+  int late = 0;
+  for (ViewChange c : changes) {
+    if (c.agent < 0 || c.agent >= capacity_) continue;  // the wire checks; never trust it twice
+    if (all_.count(c) > 0) continue;
+    if (c.effective <= view_step_) {
+      // Too late to apply where the others did: apply it at our next step (and say so).
+      ++late_;
+      ++late;
+      add(ViewChange{c.agent, c.join, view_step_ + 1});
+    } else {
+      if (c.effective <= now) ++late;
+      add(c);
+    }
+  }
+  return late;
+}
+
+bool Membership::leaving(AgentId a, Step s) const {
+  // The latest change of `a` after s decides.
+  bool out = false;
+  for (auto it = all_.lower_bound(ViewChange{-1, false, s + 1}); it != all_.end(); ++it) {
+    if (it->agent == a) out = !it->join;
+  }
+  return out;
+}
+
+Step Membership::left_at(AgentId a) const {
+  Step at = -1;
+  for (const ViewChange& c : all_) {
+    if (c.agent == a && !c.join) at = c.effective;
+  }
+  return at;
+}
+
+ViewChange Membership::propose_leave(AgentId a, Step now) {
+  ViewChange c{a, false, now + delay_};
+  if (a < 0 || a >= capacity_ || leaving(a, now)) return ViewChange{a, false, -1};
+  add(c);
+  return c;
+}
+
+ViewChange Membership::propose_join(AgentId a, Step now) {
+  if (a < 0 || a >= capacity_) return ViewChange{a, true, -1};
+  // Pending join already?
+  for (auto it = all_.lower_bound(ViewChange{-1, false, now + 1}); it != all_.end(); ++it) {
+    if (it->agent == a && it->join) return ViewChange{a, true, -1};
+  }
+  // A leave of `a` is proposed only while `a` is a member; the latest one known takes effect
+  // at L, so any other one proposed before L takes effect before L + delay. A join at or after
+  // L + delay cannot be undone by one of them.
+  const Step left = left_at(a);
+  ViewChange c{a, true, std::max(now + delay_, left < 0 ? now + delay_ : left + delay_)};
+  add(c);
+  return c;
+}
+
+std::vector<ViewChange> Membership::pending(Step s) const {
+  return {all_.lower_bound(ViewChange{-1, false, s + 1}), all_.end()};
+}
+
+std::vector<std::uint8_t> Membership::bits(Step s) {
+  std::vector<std::uint8_t> out(static_cast<std::size_t>((capacity_ + 7) / 8), 0);
+  for (AgentId a : members(s)) {
+    out[static_cast<std::size_t>(a / 8)] |= static_cast<std::uint8_t>(1u << (a % 8));
+  }
+  return out;
+}
+
+std::vector<AgentId> Membership::from_bits(const std::vector<std::uint8_t>& bits, int capacity) {
+  std::vector<AgentId> out;
+  for (AgentId a = 0; a < capacity && static_cast<std::size_t>(a / 8) < bits.size(); ++a) {
+    if ((bits[static_cast<std::size_t>(a / 8)] >> (a % 8)) & 1u) out.push_back(a);
+  }
+  return out;
+}
+
+bool Membership::check(const std::vector<std::uint8_t>& theirs, Step s) {
+  const auto mine = bits(s);
+  if (theirs == mine) return true;
+  ++conflicts_;
+  return false;
+}
+
+Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views) {
+  Roster r;
+  r.members = m.members(t);
+  r.present.reserve(r.members.size());
+  for (AgentId a : r.members) {
+    if (const Pose* p = bus.pose(a, t)) {
+      m.learn(p->changes, t);
+      if (check_views) m.check(p->view, t);
+      r.present.push_back(p);
+    } else if (m.leaving(a, t)) {
+      r.absent.push_back(a);
+    } else if (bus.suspected(a)) {
+      r.absent.push_back(a);
+      r.suspects.push_back(a);
+    } else {
+      r.waiting.push_back(a);
+    }
+  }
+  return r;
+}
+
+}  // namespace flockmap::protocol
