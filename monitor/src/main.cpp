@@ -52,21 +52,12 @@ class MapPublisher final : public monitor::StepSink {
   protocol::Schedule schedule_;
 };
 
-// Progress lines on stdout for `flockmap run` (and people), and what the run lost and when.
+// Progress lines on stdout for `flockmap run` (and people), and the informed set as it changes.
 class Journal final : public monitor::StepSink {
  public:
-  Journal(core::Step total, int agents)
-      : total_(total), every_(std::max<core::Step>(1, total / 200)) {
-    for (core::AgentId a = 0; a < agents; ++a) present_.insert(a);
-  }
-  void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& leader,
+  explicit Journal(core::Step total) : total_(total), every_(std::max<core::Step>(1, total / 200)) {}
+  void on_step(const std::vector<protocol::Pose>& /*poses*/, const protocol::LeaderState& leader,
                const monitor::SeriesRow& row) override {
-    std::set<core::AgentId> now;
-    for (const auto& p : poses) now.insert(p.agent);
-    for (core::AgentId a : present_) {
-      if (now.count(a) == 0) lost_at_[a] = row.step;
-    }
-    present_ = now;
     if (leader.informed != informed_) {
       informed_ = leader.informed;
       changes_.push_back({row.step, informed_});
@@ -78,15 +69,12 @@ class Journal final : public monitor::StepSink {
       std::fflush(stdout);
     }
   }
-  const std::map<core::AgentId, core::Step>& lost_at() const { return lost_at_; }
   const std::vector<std::pair<core::Step, std::vector<core::AgentId>>>& informed_changes() const {
     return changes_;
   }
 
  private:
   core::Step total_, every_;
-  std::set<core::AgentId> present_;
-  std::map<core::AgentId, core::Step> lost_at_;
   std::vector<core::AgentId> informed_;
   std::vector<std::pair<core::Step, std::vector<core::AgentId>>> changes_;
 };
@@ -136,7 +124,7 @@ int main(int argc, char** argv) {
     monitor::ResultsWriter writer(dir, s);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::monitor, 0, c.limits);
     MapPublisher publisher(node, bus, schedule);
-    Journal journal(schedule.steps, s.agents.count);
+    Journal journal(schedule.steps);
     std::vector<monitor::StepSink*> sinks = {&writer, &publisher, &journal};
     if (live) sinks.push_back(live.get());
     monitor::MonitorRunner runner(node, bus, schedule, sinks);
@@ -154,16 +142,30 @@ int main(int argc, char** argv) {
     m["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     auto held = bus.lock();
+    // Losses and joins as the swarm agreed on them (the monitor's own failure detector may
+    // never have fired: it stops waiting for an agent once the leave is agreed).
+    std::map<core::AgentId, std::string> reasons;
+    for (const auto& [agent, reason] : bus.losses()) reasons[agent] = reason;
     nlohmann::json lost = nlohmann::json::array();
-    for (const auto& [agent, reason] : bus.losses()) {
-      const auto at = journal.lost_at().find(agent);
-      lost.push_back({{"agent", agent},
-                      {"reason", reason},
-                      {"step", at == journal.lost_at().end() ? nlohmann::json(nullptr)
-                                                             : nlohmann::json(at->second)}});
+    nlohmann::json joined = nlohmann::json::array();
+    for (const protocol::ViewChange& change : runner.membership().history()) {
+      if (change.effective >= schedule.steps) continue;  // agreed, but the run ended first
+      if (change.join) {
+        joined.push_back({{"agent", change.agent}, {"step", change.effective}});
+        continue;
+      }
+      const auto why = reasons.find(change.agent);
+      lost.push_back({{"agent", change.agent},
+                      {"reason", why != reasons.end()
+                                     ? why->second
+                                     : std::string("its peers stopped hearing it, and the "
+                                                   "swarm agreed that it had left")},
+                      {"step", change.effective}});
     }
     m["lost_agents"] = lost;
+    m["joined_agents"] = joined;
     m["drops"] = lost.size();
+    m["membership_late_changes"] = runner.membership().late();
     nlohmann::json changes = nlohmann::json::array();
     for (const auto& [step, ids] : journal.informed_changes()) {
       changes.push_back({{"step", step}, {"informed", ids}});

@@ -115,7 +115,7 @@ bool InMemoryHub::suspected(core::AgentId a) const {
 
 bool InMemoryHub::detection_pending() const {
   for (const long since : down_since_) {
-    if (since >= 0 && pass_ - since < detect_passes_) return true;
+    if (since >= 0 && pass_ - since <= detect_passes_) return true;  // seen next pass
   }
   return false;
 }

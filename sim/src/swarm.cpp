@@ -56,9 +56,8 @@ void InProcessSwarm::add_fault(const Fault& f) {
     // Slots up to f.agent (a joining id may leave gaps: those never start).
     while (agents_.size() <= static_cast<std::size_t>(f.agent)) {
       const auto id = static_cast<core::AgentId>(agents_.size());
-      agents_.push_back(agent::make_simulated_agent(scenario_, id,
-                                                    agent::start_position(scenario_, id), grid_,
-                                                    truth_));
+      const core::Vec2 start = id == f.agent && f.at ? *f.at : agent::start_position(scenario_, id);
+      agents_.push_back(agent::make_simulated_agent(scenario_, id, start, grid_, truth_));
       agent_runners_.push_back(std::make_unique<agent::AgentRunner>(
           *agents_.back(), hub_.agent(id), schedule_, true));
       slots_.emplace_back();
@@ -118,8 +117,17 @@ std::string InProcessSwarm::describe_stall() const {
   out << "the in-process swarm stalled (protocol error):";
   for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
     const auto& r = *agent_runners_[i];
-    out << " agent " << i << " at step " << r.step() << " " << agent::to_string(r.phase()) << ";";
+    out << " agent " << i << " at step " << r.step() << " " << agent::to_string(r.phase());
+    if (r.phase() == agent::AgentRunner::Phase::iterates) out << " (round " << r.round() << ")";
+    if (!r.waiting_for().empty()) {
+      out << " for";
+      for (core::AgentId a : r.waiting_for()) out << " " << a;
+    }
+    if (slots_[i].crashed) out << " (stopped)";
+    if (hub_.suspected(static_cast<core::AgentId>(i))) out << " (suspected)";
+    out << ";";
   }
+  out << " pass " << pass_ << ";";
   out << " leader at step " << leader_->step() << "; monitor at step " << monitor_runner_->step();
   return out.str();
 }

@@ -32,6 +32,12 @@ check "the run completes with exit 0" test $rc -eq 0
 ((rc == 0)) || show_logs "$work/run"
 m=$work/run/metrics.json
 check "only the hung agent was dropped" test "$(json "$m" "[l['agent'] for l in m['lost_agents']]")" = "[$victim]"
-check "by the peer timeout" grep -q "sent nothing" <(json "$m" "m['lost_agents']")
-check "the monitor counted the timeout" test "$(json "$m" "m['dds_timeouts']")" -ge 1
+# The agents' failure detectors noticed it (by the timeout: the lease is 120 s); the monitor
+# then only learned the agreed leave.
+timeouts=0
+for f in "$work"/run/logs/agent-*.stats.json; do
+  timeouts=$((timeouts + $(json "$f" "m['timeouts']")))
+done
+check "the agents dropped it by the peer timeout ($timeouts timeouts)" test "$timeouts" -ge 1
+check "nothing else was lost" test "$(json "$m" "m['drops']")" = 1
 finish

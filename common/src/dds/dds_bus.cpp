@@ -612,6 +612,12 @@ void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
 void DdsBus::publish(const protocol::Pose& m) {
   post(kPoseTopic, m, true);
   // And, every few steps, the poses since the last track, for the monitor (see PoseTrack).
+  // A track holds consecutive steps: an agent that rejoins further on starts a new one.
+  if (!track_.empty() && m.step != track_.back().step + 1) {
+    ++counters_.at(kTrackTopic).sent;
+    outbox_.emplace_back([this, track = std::move(track_)] { impl_->send(kTrackTopic, track); });
+    track_.clear();
+  }
   track_.push_back(m);
   if (m.step % std::max(1, limits_.track_every) == 0 || m.step >= limits_.steps - 1) {
     ++counters_.at(kTrackTopic).sent;

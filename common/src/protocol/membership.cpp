@@ -124,24 +124,18 @@ std::vector<AgentId> Membership::from_bits(const std::vector<std::uint8_t>& bits
   return out;
 }
 
-bool Membership::check(const std::vector<std::uint8_t>& theirs, Step s) {
-  const auto mine = bits(s);
-  if (theirs == mine) return true;
-  ++conflicts_;
-  return false;
-}
-
-Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views) {
+namespace {
+Roster take_roster_once(Membership& m, Bus& bus, Step t, bool check_views) {
   Roster r;
   r.members = m.members(t);
   r.present.reserve(r.members.size());
   for (AgentId a : r.members) {
-    if (const Pose* p = bus.pose(a, t)) {
+    if (m.leaving(a, t)) {
+      r.absent.push_back(a);
+    } else if (const Pose* p = bus.pose(a, t)) {
       m.learn(p->changes, t);
       if (check_views) m.check(p->view, t);
       r.present.push_back(p);
-    } else if (m.leaving(a, t)) {
-      r.absent.push_back(a);
     } else if (bus.suspected(a)) {
       r.absent.push_back(a);
       r.suspects.push_back(a);
@@ -150,6 +144,26 @@ Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views) {
     }
   }
   return r;
+}
+}  // namespace
+
+bool Membership::check(const std::vector<std::uint8_t>& theirs, Step s) {
+  const auto mine = bits(s);
+  if (theirs == mine) return true;
+  ++conflicts_;
+  return false;
+}
+
+Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views) {
+  Roster r = take_roster_once(m, bus, t, check_views);
+  if (r.complete()) return r;
+  // Waiting: perhaps for a member whose leave the others have agreed on since (their later
+  // poses carry it; an observer that reads tracks sees them well before it gets to the step).
+  const auto known = m.history().size();
+  for (AgentId a = 0; a < m.capacity(); ++a) {
+    if (const Pose* p = bus.latest_pose(a); p != nullptr && p->step > t) m.learn(p->changes, t);
+  }
+  return m.history().size() == known ? r : take_roster_once(m, bus, t, check_views);
 }
 
 }  // namespace flockmap::protocol

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "flockmap/agent/agent_node.hpp"
@@ -29,6 +30,9 @@ struct Fault {
   core::AgentId agent = 0;
   core::Step step = 0;
   int passes = 0;
+  /// join: where the agent starts (default: agent::start_position). A robot put down next
+  /// to a flock that has moved on.
+  std::optional<core::Vec2> at;
 };
 
 /// The whole swarm in one process: N agents, the leader and the monitor, each driven by its

@@ -1,0 +1,155 @@
+// Agreed membership under faults, in process: the in-memory hub's seeded, deterministic
+// faults (an agent lost at a step, paused and answering again, joining late), and the map that
+// the swarm still builds.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "flockmap/scenario/scenario.hpp"
+#include "flockmap/sim/swarm.hpp"
+
+using namespace flockmap;
+
+namespace {
+
+struct Outcome {
+  monitor::RunSummary summary;
+  std::vector<double> estimate;  ///< the global map
+  std::uint64_t late = 0, conflicts = 0;
+  int joins = 0;
+  core::Step steps_out = 0;
+  int replacements = 0;
+};
+
+Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) {
+  sim::InProcessSwarm swarm(s);
+  for (const auto& f : faults) swarm.add_fault(f);
+  swarm.run();
+  Outcome o;
+  o.summary = swarm.monitor().summary();
+  o.estimate = swarm.monitor().global_map().estimate;
+  for (const auto& r : swarm.agent_runners()) {
+    o.late += r->membership().late();
+    o.conflicts += r->membership().conflicts();
+    o.joins += r->joins();
+    o.steps_out += r->steps_out();
+  }
+  o.late += swarm.leader().membership().late() + swarm.monitor_runner().membership().late();
+  o.replacements = swarm.leader().replacements();
+  return o;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// The map is complete and as good as the centralised fusion of the same cells.
+void check_map(const Outcome& o, const Outcome& clean, double rmse_factor) {
+  INFO("coverage " << o.summary.coverage << " (fault-free " << clean.summary.coverage << "), rmse "
+                   << o.summary.rmse << " vs centralised " << o.summary.centralized_rmse);
+  CHECK(o.summary.coverage >= clean.summary.coverage - 0.02);
+  CHECK(o.summary.rmse <= rmse_factor * o.summary.centralized_rmse);
+  CHECK(o.late == 0);
+  CHECK(o.conflicts == 0);
+}
+
+scenario::Scenario paper() { return scenario::builtin_paper_scenario(); }
+
+sim::Fault fault(sim::Fault::Kind kind, core::AgentId agent, core::Step step, int passes = 0) {
+  sim::Fault f;
+  f.kind = kind;
+  f.agent = agent;
+  f.step = step;
+  f.passes = passes;
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("without faults the membership never changes and nothing is late", "[sim][faults]") {
+  const Outcome o = run(paper(), {});
+  CHECK(o.late == 0);
+  CHECK(o.conflicts == 0);
+  CHECK(o.joins == 0);
+  CHECK(o.replacements == 0);
+}
+
+TEST_CASE("an agent lost at a step leaves at one agreed step; the map is complete",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  sim::InProcessSwarm probe(s);
+  probe.run();
+  const auto& informed = probe.leader().informed();
+  core::AgentId uninformed = 0;
+  while (std::count(informed.begin(), informed.end(), uninformed) > 0) ++uninformed;
+  const Outcome lost = run(s, {fault(sim::Fault::Kind::crash, uninformed, 1200, 0)});
+  check_map(lost, clean, 1.05);
+  CHECK(lost.replacements == 0);
+  // Seeded and deterministic: the same fault gives the same bits.
+  const Outcome again = run(s, {fault(sim::Fault::Kind::crash, uninformed, 1200, 0)});
+  CHECK(same_bits(lost.estimate, again.estimate));
+  CHECK_FALSE(same_bits(lost.estimate, clean.estimate));
+}
+
+TEST_CASE("an informed agent lost is replaced at the agreed step", "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  sim::InProcessSwarm probe(s);
+  probe.run();
+  const core::AgentId informed = probe.leader().informed().front();
+  const Outcome lost = run(s, {fault(sim::Fault::Kind::crash, informed, 1500, 0)});
+  check_map(lost, clean, 1.05);
+  CHECK(lost.replacements == 1);
+  INFO("tracking error mean " << lost.summary.tracking_error_mean << " vs "
+                              << clean.summary.tracking_error_mean);
+  CHECK(lost.summary.tracking_error_mean < 2.0 * clean.summary.tracking_error_mean);
+}
+
+TEST_CASE("a paused agent that the others dropped rejoins at an agreed step", "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // 400 passes: far longer than the failure detector's 20, so the others drop it and go on.
+  const Outcome paused = run(s, {fault(sim::Fault::Kind::pause, 4, 1000, 400)});
+  check_map(paused, clean, 1.05);
+  CHECK(paused.joins == 1);
+  INFO("steps out " << paused.steps_out);
+  CHECK(paused.steps_out > 0);
+  const Outcome again = run(s, {fault(sim::Fault::Kind::pause, 4, 1000, 400)});
+  CHECK(same_bits(paused.estimate, again.estimate));
+
+  // A pause shorter than the failure detector is only a wait: nothing changes at all.
+  const Outcome brief = run(s, {fault(sim::Fault::Kind::pause, 4, 1000, 5)});
+  CHECK(brief.joins == 0);
+  CHECK(same_bits(brief.estimate, clean.estimate));
+}
+
+TEST_CASE("an agent started into a running swarm is admitted and its estimates reach the map",
+          "[sim][faults]") {
+  scenario::Scenario s = paper();
+  s.agents.capacity = s.agents.count + 1;
+  const Outcome clean = run(s, {});
+  const core::AgentId late = s.agents.count;
+  // Put down beside agent 0 where the flock is at step 1500.
+  sim::InProcessSwarm probe(s);
+  probe.run_until(1500);
+  const core::Vec2 beside = probe.agents()[0]->kinematics().q + core::Vec2(0.3, 0.0);
+  sim::InProcessSwarm swarm(s);
+  sim::Fault join = fault(sim::Fault::Kind::join, late, 1500);
+  join.at = beside;
+  swarm.add_fault(join);
+  swarm.run();
+  const auto& runner = *swarm.agent_runners()[static_cast<std::size_t>(late)];
+  CHECK(runner.joins() == 1);
+  CHECK(runner.finished());
+  CHECK(runner.membership().conflicts() == 0);
+  // The monitor counted it among the members of the last step.
+  CHECK(swarm.monitor().summary().coverage >= clean.summary.coverage - 0.02);
+  CHECK(swarm.monitor_runner().last_row().members == s.agents.count + 1);
+  const auto& fused = swarm.agents()[static_cast<std::size_t>(late)]->fusion();
+  CHECK_FALSE(fused.known_cells().empty());
+  CHECK(swarm.monitor().summary().rmse <= 1.05 * swarm.monitor().summary().centralized_rmse);
+}
