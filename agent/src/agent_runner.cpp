@@ -88,6 +88,7 @@ bool AgentRunner::dropped_by_others() {
 
 void AgentRunner::leave_swarm() {
   node_.leave_role();
+  bus_.renew();
   left_step_ = step_;
   join_at_ = -1;
   phase_ = Phase::joining;

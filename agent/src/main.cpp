@@ -1,6 +1,9 @@
 // flockmap-agent: one sensor of a swarm, as its own process over DDS.
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+
+#include <spdlog/spdlog.h>
 
 #include "flockmap/agent/agent_runner.hpp"
 #include "flockmap/agent/factory.hpp"
@@ -50,7 +53,42 @@ int main(int argc, char** argv) {
     flockmap::dds::LoopOptions loop = c.loop;
     loop.joining = join;
     loop.needs_monitor = false;  // the swarm never waits for the monitor
-    const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats);
+    loop.describe = [&runner] {
+      std::string ids;
+      for (core::AgentId a : runner.waiting_for()) ids += " " + std::to_string(a);
+      std::string members;
+      for (core::AgentId a : runner.members()) members += " " + std::to_string(a);
+      return "step " + std::to_string(runner.step()) + ", " + agent::to_string(runner.phase()) +
+             ", round " + std::to_string(runner.round()) + ", waiting for [" + ids +
+             " ], members [" + members + " ], changes [" + [&runner] {
+               std::string text;
+               for (const auto& v : runner.membership().history())
+                 text += " " + std::string(v.join ? "+" : "-") + std::to_string(v.agent) + "@" +
+                      std::to_string(v.effective);
+               return text;
+             }() + " ], late " + std::to_string(runner.membership().late()) + ", conflicts " +
+             std::to_string(runner.membership().conflicts());
+    };
+    // Say when this agent leaves the swarm (dropped while it did not answer) and joins it.
+    bool out = join;
+    int joins = 0;
+    auto log_membership = [&] {
+      if (runner.joining() && !out) {
+        spdlog::warn("step {}: the swarm dropped this agent; asking to join again",
+                     runner.step());
+      }
+      if (runner.joins() != joins) {
+        joins = runner.joins();
+        spdlog::info("step {}: joined the swarm", runner.step());
+      }
+      out = runner.joining();
+    };
+    const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats,
+                                                    log_membership);
+    if (std::getenv("FLOCKMAP_DEBUG_END") != nullptr) {
+      spdlog::info("ended at step {} ({}), round {}", runner.step(), agent::to_string(runner.phase()),
+                   runner.round());
+    }
     app::write_stats(stats_file, bus, stats, result);
     return app::exit_status(result,
                             flockmap::dds::participant_name(flockmap::dds::Role::agent, id));

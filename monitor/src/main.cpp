@@ -148,8 +148,11 @@ int main(int argc, char** argv) {
     for (const auto& [agent, reason] : bus.losses()) reasons[agent] = reason;
     nlohmann::json lost = nlohmann::json::array();
     nlohmann::json joined = nlohmann::json::array();
+    std::set<core::AgentId> in;  // replayed: a second leave of an agent already out is no loss
+    for (core::AgentId a = 0; a < schedule.agents; ++a) in.insert(a);
     for (const protocol::ViewChange& change : runner.membership().history()) {
       if (change.effective >= schedule.steps) continue;  // agreed, but the run ended first
+      if (change.join ? !in.insert(change.agent).second : in.erase(change.agent) == 0) continue;
       if (change.join) {
         joined.push_back({{"agent", change.agent}, {"step", change.effective}});
         continue;

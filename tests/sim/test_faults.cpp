@@ -153,3 +153,26 @@ TEST_CASE("an agent started into a running swarm is admitted and its estimates r
   CHECK_FALSE(fused.known_cells().empty());
   CHECK(swarm.monitor().summary().rmse <= 1.05 * swarm.monitor().summary().centralized_rmse);
 }
+
+TEST_CASE("a paused agent rejoins also when samples are delayed and reordered",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    sim::InProcessSwarm swarm(s);
+    swarm.hub().enable_jitter(seed);
+    swarm.shuffle_poll_order(seed + 100);
+    swarm.add_fault(fault(sim::Fault::Kind::pause, 4, 1000, 400));
+    swarm.run();
+    std::uint64_t late = 0, conflicts = 0;
+    int joins = 0;
+    for (const auto& r : swarm.agent_runners()) {
+      late += r->membership().late();
+      conflicts += r->membership().conflicts();
+      joins += r->joins();
+    }
+    INFO("seed " << seed);
+    CHECK(late == 0);
+    CHECK(conflicts == 0);
+    CHECK(joins == 1);
+  }
+}

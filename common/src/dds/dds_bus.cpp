@@ -226,6 +226,20 @@ class DdsBus::Impl {
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::DataWriter*> writers_;
   std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners_;
+  /// Every reader with what it takes to create it again (renew_endpoints()).
+  struct ReaderEntry {
+    fdds::TopicDescription* description;
+    fdds::DataReaderQos qos;
+    fdds::DataReaderListener* listener;
+    fdds::DataReader* reader;
+  };
+  std::vector<ReaderEntry> readers_;
+
+  /// Deletes and creates again every reader and writer of this participant: new endpoints,
+  /// matched afresh by everyone. A process that was paused past its lease comes back with
+  /// reliable state its peers have forgotten (they dropped it and matched it again; it did
+  /// not): measured here, its samples then stopped reaching some of them for good.
+  void renew_endpoints();
   std::map<frtps::GuidPrefix_t, Sender> sender_of_prefix_;
   std::map<std::string, frtps::GuidPrefix_t> prefix_of_name_;
   std::string own_name_;
@@ -290,10 +304,28 @@ void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescript
                               std::function<std::string(const Wire&, const Sender&)> accept) {
   auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(accept));
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
-  fdds::DataReader* r = subscriber_->create_datareader(
-      description, reader_qos(plan), listener.get(), fdds::StatusMask::data_available());
+  const fdds::DataReaderQos qos = reader_qos(plan);
+  fdds::DataReader* r = subscriber_->create_datareader(description, qos, listener.get(),
+                                                       fdds::StatusMask::data_available());
   if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);
+  readers_.push_back({description, qos, listener.get(), r});
   listeners_.push_back(std::move(listener));
+}
+
+void DdsBus::Impl::renew_endpoints() {
+  for (auto& [name, w] : writers_) {
+    const fdds::DataWriterQos qos = w->get_qos();
+    fdds::Topic* t = w->get_topic();
+    publisher_->delete_datawriter(w);
+    w = publisher_->create_datawriter(t, qos);
+    if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + name + " again");
+  }
+  for (auto& r : readers_) {
+    subscriber_->delete_datareader(r.reader);
+    r.reader = subscriber_->create_datareader(r.description, r.qos, r.listener,
+                                              fdds::StatusMask::data_available());
+    if (r.reader == nullptr) throw std::runtime_error("could not create a DDS reader again");
+  }
 }
 
 template <class Wire>
@@ -642,12 +674,21 @@ void DdsBus::publish_map(const wire::GlobalMap& m) {
   });
 }
 
+void DdsBus::renew() {
+  renew_ = true;
+  spdlog::info("renewing this process's DDS readers and writers");
+}
+
 void DdsBus::flush() {
   std::vector<std::function<void()>> out;
+  bool renew = false;
   {
     std::lock_guard<std::mutex> held(mutex_);
     out.swap(outbox_);
+    renew = renew_;
+    renew_ = false;
   }
+  if (renew) impl_->renew_endpoints();  // without the mutex: listeners take it
   for (auto& write : out) write();
 }
 

@@ -67,6 +67,8 @@ class DdsBus final : public protocol::Bus {
   /// Lost (lease expired, left early, or timed out) and not heard from since.
   bool suspected(core::AgentId a) override;
   void release_before(core::Step step) override;
+  /// Renews every reader and writer at the next flush(). @pre lock() held.
+  void renew() override;
 
   /// Writes what was published since the last flush. Call it without holding lock(), after
   /// every poll of the runner.
@@ -147,6 +149,7 @@ class DdsBus final : public protocol::Bus {
   protocol::Mailbox mailbox_;
   std::set<core::AgentId> lost_;  ///< suspected now
   std::uint64_t returns_ = 0;
+  bool renew_ = false;
   std::map<core::AgentId, core::Step> last_pose_step_;
   /// Latest (step, round) heard from each agent: a pose counts as round -1 of its step.
   std::map<core::AgentId, std::pair<core::Step, int>> progress_;

@@ -24,6 +24,8 @@ struct LoopOptions {
   bool needs_monitor = true;
   /// This agent joins a running swarm: it waits for nobody at start-up.
   bool joining = false;
+  /// What the runner is doing, for the log when a wait times out (may be empty).
+  std::function<std::string()> describe;
 };
 
 enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, nobody_came };
@@ -100,6 +102,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
         }
         const auto now = clock::now();
         if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
+          if (o.describe) spdlog::warn("no progress for {} s: {}", o.peer_timeout_seconds, o.describe());
           // Only the ones furthest behind: the others are most likely waiting on them, and
           // dropping them too would take the whole swarm apart. If everyone we wait for
           // stopped at the same point, we cannot tell (a leader or monitor sees no consensus
@@ -108,12 +111,16 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           const auto lag = bus.laggards(waiting);
           if (waiting.size() > 1 && lag.size() == waiting.size() && ambiguous < 3) {
             ++ambiguous;
-            spdlog::warn("{} agents we wait for all went quiet at the same point; waiting on",
-                         waiting.size());
+            std::string ids;
+            for (core::AgentId a : waiting) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+            spdlog::warn("step {}: the agents we wait for ({}) all went quiet at the same point; "
+                         "waiting on",
+                         runner.step(), ids);
           } else {
             ambiguous = 0;
             for (core::AgentId a : lag) {
               ++stats.timeouts;
+              spdlog::warn("step {}: timed out waiting for agent {}", runner.step(), a);
               bus.declare_lost(a, "sent nothing we waited for in " +
                                       std::to_string(static_cast<int>(o.peer_timeout_seconds)) +
                                       " s");

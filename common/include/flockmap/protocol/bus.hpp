@@ -45,6 +45,10 @@ class Bus {
   /// leave; who is a member of which step is the protocol's agreed rule (Membership).
   virtual bool suspected(AgentId agent) = 0;
 
+  /// This endpoint found itself dropped by the others and is about to ask to join again: a
+  /// transport that keeps per-peer state (reliable DDS) starts it afresh. Default: nothing.
+  virtual void renew() {}
+
   /// Samples of steps before `step` are no longer needed by this endpoint.
   virtual void release_before(Step step) = 0;
 };
