@@ -56,6 +56,7 @@ set_tests_properties(dds_two_hosts PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 RE
 flockmap_add_dds_test(dds_stop_cleanly stop_cleanly.sh 15)
 flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)
 flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
+flockmap_add_dds_test(dds_join_running join_running.sh 18)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS

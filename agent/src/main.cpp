@@ -1,6 +1,8 @@
 // flockmap-agent: one sensor of a swarm, as its own process over DDS.
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <vector>
 #include <memory>
 
 #include <spdlog/spdlog.h>
@@ -23,6 +25,10 @@ int main(int argc, char** argv) {
   app.add_flag("--join", join,
                "join a running swarm: admitted at a step the swarm agrees on (an id from "
                "agents.count on needs agents.capacity above count)");
+  std::vector<double> at;
+  app.add_option("--at", at, "start here (X Y) instead of the scenario's start position")
+      ->expected(2)
+      ->delimiter(',');
   std::string stats_file;
   app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
 
@@ -46,7 +52,14 @@ int main(int argc, char** argv) {
     const auto& stop = app::stop_requested();
     const core::Grid grid = s.make_grid();
     auto truth = std::make_shared<const std::vector<double>>(grid.sample(*s.make_field()));
-    auto node = agent::make_simulated_agent(s, id, agent::start_position(s, id), grid, truth);
+    core::Vec2 start = agent::start_position(s, id);
+    if (!at.empty()) {
+      if (!std::isfinite(at[0]) || !std::isfinite(at[1])) {
+        throw scenario::ScenarioError("command line", "--at", "the position must be finite");
+      }
+      start = {at[0], at[1]};
+    }
+    auto node = agent::make_simulated_agent(s, id, start, grid, truth);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::agent, id, c.limits);
     agent::AgentRunner runner(*node, bus, schedule, join);
     flockmap::dds::LoopStats stats;

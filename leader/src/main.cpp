@@ -30,9 +30,10 @@ int main(int argc, char** argv) {
     leader::LeaderRunner runner(bus, s.make_path(), schedule, s.dt,
                                 flockmap::dds::leader_lookahead(c.limits));
     // The monitor publishes its map every estimate_every steps; keep the swarm within
-    // kMonitorLag steps of it, so that it never falls out of a topic's history.
-    runner.set_gate([&bus, &schedule](core::Step t) {
-      return t <= bus.monitor_step() + flockmap::dds::kMonitorLag - schedule.estimate_every;
+    // monitor_lag() steps of it, so that it never falls out of a topic's history.
+    const int lag = flockmap::dds::monitor_lag(c.limits);
+    runner.set_gate([&bus, &schedule, lag](core::Step t) {
+      return t <= bus.monitor_step() + lag - schedule.estimate_every;
     });
     flockmap::dds::LoopStats stats;
     std::vector<core::AgentId> informed;

@@ -28,7 +28,7 @@ LiveSnapshot::LiveSnapshot(const MonitorNode& node, const scenario::Scenario& s,
       comm_range_(s.agents.comm_range),
       sensing_range_(s.agents.sensing_range),
       path_(s.make_path().waypoints()),
-      agents_(static_cast<std::size_t>(std::max(s.agents.count, 0))) {
+      agents_(static_cast<std::size_t>(std::max({s.agents.count, s.agents.capacity, 0}))) {
   // One colour scale for the whole run: the true field's range, so colours do not shift as
   // the map fills in (estimates outside it are drawn at its ends).
   const auto& truth = node.truth();
@@ -52,13 +52,12 @@ void LiveSnapshot::update(const std::vector<protocol::Pose>& poses,
     if (p.agent < 0 || static_cast<std::size_t>(p.agent) >= agents_.size()) continue;
     Agent& a = agents_[static_cast<std::size_t>(p.agent)];
     present[static_cast<std::size_t>(p.agent)] = true;
-    if (a.state == State::lost) continue;  // a dropped agent does not come back
-    a.state = State::alive;
+    a.state = State::alive;  // a dropped agent that rejoined is alive again
     a.q = p.q;
   }
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent& a = agents_[i];
-    if (!present[i] && a.state != State::lost) {
+    if (!present[i] && a.state == State::alive) {
       a.state = State::lost;
       a.lost_at = row.step;
     }

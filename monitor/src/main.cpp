@@ -169,6 +169,7 @@ int main(int argc, char** argv) {
     m["joined_agents"] = joined;
     m["drops"] = lost.size();
     m["membership_late_changes"] = runner.membership().late();
+    m["map_cells_by_agent"] = monitor::cells_by_agent(node.global_map());
     nlohmann::json changes = nlohmann::json::array();
     for (const auto& [step, ids] : journal.informed_changes()) {
       changes.push_back({{"step", step}, {"informed", ids}});

@@ -1,3 +1,4 @@
+#include <map>
 #include "flockmap/monitor/results.hpp"
 
 #include <algorithm>
@@ -111,6 +112,16 @@ void ResultsWriter::close() {
   if (trajectories_.fail() || series_.fail()) {
     throw std::runtime_error(dir_.string() + ": writing the per-step files failed");
   }
+}
+
+nlohmann::json cells_by_agent(const core::GlobalMap& map) {
+  std::map<core::AgentId, int> count;
+  for (core::AgentId a : map.source) {
+    if (a >= 0) ++count[a];
+  }
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [a, n] : count) out[std::to_string(a)] = n;
+  return out;
 }
 
 nlohmann::json metrics_json(const scenario::Scenario& s, const RunSummary& r) {

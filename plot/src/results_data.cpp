@@ -145,7 +145,7 @@ ResultsData read_results(const std::filesystem::path& dir) {
     throw ResultsError(yaml, 0, e.key() + ": " + e.reason());
   }
   MapData map = read_map(dir / "map.csv", *grid);
-  TrajectoryData trajectories = read_trajectories(dir / "trajectories.csv", s->agents.count);
+  TrajectoryData trajectories = read_trajectories(dir / "trajectories.csv", std::max(s->agents.capacity, s->agents.count));
   SeriesData series = read_series(dir / "series.csv");
   return ResultsData{std::move(*s), std::move(map), std::move(trajectories), std::move(series)};
 }

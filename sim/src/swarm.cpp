@@ -219,6 +219,7 @@ SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir
   metrics["mode"] = "sim";
   metrics["wall_seconds"] = out.wall_seconds;
   metrics["informed_replacements"] = swarm.leader().replacements();
+  metrics["map_cells_by_agent"] = monitor::cells_by_agent(swarm.monitor().global_map());
   const auto& c = swarm.hub().counts();
   metrics["bus_samples"] = {{"pose", c.pose},
                             {"iterate", c.iterate},

@@ -29,4 +29,15 @@ for i in 0 1 2 3 4 5 6; do
     check "uninformed agent $i's leader DataReader got no sample (got $got)" test "$got" = 0
   fi
 done
+
+# Any estimate_every: the leader's pacing does not depend on it (25 used to stall the run).
+sed -E 's/^  estimate_every: .*/  estimate_every: 25/' "$work/s.yaml" >"$work/e25.yaml"
+sed -i -E "s/^  steps: $steps/  steps: 300/" "$work/e25.yaml"
+timeout 120 "$bin/flockmap" run --scenario "$work/e25.yaml" --out "$work/run25" --domain "$domain" \
+  --no-plots >"$work/run25.out" 2>&1
+rc=$?
+check "estimate_every 25: flockmap run exits 0" test $rc -eq 0
+((rc == 0)) || show_logs "$work/run25"
+"$bin/flockmap" sim --scenario "$work/e25.yaml" --out "$work/sim25" --quiet --no-plots
+check "estimate_every 25: map.csv is byte-identical to sim's" cmp "$work/run25/map.csv" "$work/sim25/map.csv"
 finish

@@ -115,12 +115,12 @@ TEST_CASE("an agent absent from the poses is lost from that step on") {
   CHECK(j["lost"] == 1);
   CHECK(j["agents"][1]["lost_at"].is_null());
 
-  // A dropped agent does not come back, even if a pose of it turns up.
+  // An agent that the swarm admits again is alive again; lost_at says when it was last lost.
   m.step(2, kEveryone);
   j = m.snapshot.to_json(0.3);
-  CHECK(j["agents"][2]["state"] == "lost");
+  CHECK(j["agents"][2]["state"] == "alive");
   CHECK(j["agents"][2]["lost_at"] == 1);
-  CHECK(j["lost"] == 1);
+  CHECK(j["lost"] == 0);
 }
 
 TEST_CASE("known cells carry their estimate to five significant digits, the others null") {

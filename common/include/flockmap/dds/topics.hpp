@@ -22,6 +22,12 @@ inline constexpr const char* kMapTopic = "flockmap/map";
 /// (the monitor takes no part in the lock-step, and a history it falls out of is lost to it).
 inline constexpr int kMonitorLag = 40;
 
+/// The same, for a swarm whose agents send tracks every track_every steps: the monitor
+/// publishes a map only every track_every steps, and cannot get to the next one before the
+/// agents have sent the track that covers it, so the window must hold two tracks (with 40 and
+/// estimate_every 21 or more it did not: the swarm stalled).
+inline int monitor_lag(const Limits& l) { return kMonitorLag + 2 * std::max(1, l.track_every); }
+
 /// How many steps ahead the leader sends its commands: it sees the agents' poses in tracks,
 /// up to track_every steps after the agents sent them, and they must not wait for it.
 inline int leader_lookahead(const Limits& l) { return 2 * std::max(1, l.track_every) + 1; }
@@ -44,8 +50,8 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
   if (topic == kPoseTopic) {
     p.depth = 16;  // agents and leader keep within a step of each other; a tool gets 16
   } else if (topic == kTrackTopic) {
-    // The monitor may be kMonitorLag steps behind; a restarted one catches up from here.
-    p.depth = (kMonitorLag + 24) / std::max(1, l.track_every) + 8;
+    // The monitor may be monitor_lag() steps behind; a restarted one catches up from here.
+    p.depth = (monitor_lag(l) + 24) / std::max(1, l.track_every) + 8;
   } else if (topic == kRoleTopic) {
     p.depth = 8;
   } else if (topic == kConsensusTopic) {
@@ -56,7 +62,7 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
     p.depth = 2 * leader_lookahead(l) + 8;
     p.writer_instances = l.agents;
   } else if (topic == kLeaderStateTopic) {
-    p.depth = kMonitorLag + 24;
+    p.depth = monitor_lag(l) + 24;
     p.reader_instances = 1;
   } else if (topic == kMeasurementTopic || topic == kEstimateTopic) {
     p.depth = 16;

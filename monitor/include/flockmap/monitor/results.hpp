@@ -49,4 +49,7 @@ class ResultsWriter final : public StepSink {
 /// The metrics every run reports (the keys of the foundation issue), from the summary.
 nlohmann::json metrics_json(const scenario::Scenario& s, const RunSummary& summary);
 
+/// {"agent id": cells of the global map whose estimate is that agent's}: who built the map.
+nlohmann::json cells_by_agent(const core::GlobalMap& map);
+
 }  // namespace flockmap::monitor
