@@ -366,6 +366,32 @@ int run_swarm(const RunOptions& o) {
   if (!failure.empty()) {
     std::cerr << "flockmap run: stopped: " << failure << "; every process was stopped. Logs in "
               << logs.string() << "\n";
+    if (!bad_input) {
+      // What the monitor had is written, marked incomplete: say so, and draw it.
+      std::ifstream partial(out / "metrics.json");
+      nlohmann::json pm;
+      try {
+        partial >> pm;
+      } catch (const std::exception&) {
+        pm = nullptr;
+      }
+      if (pm.is_object() && pm.value("status", "") == "incomplete") {
+        std::cerr << fmt::format(
+            "flockmap run: what the swarm had is written, marked incomplete ({} of {} steps, "
+            "coverage {:.3f}): {}\n",
+            pm.value("steps_completed", 0LL), s.total_steps(),
+            pm["coverage"].is_number() ? pm["coverage"].get<double>() : 0.0, out.string());
+        if (!o.no_plots) {
+          try {
+            plot::plot_results(out);
+          } catch (const std::exception& e) {
+            std::cerr << "flockmap run: the pictures are not drawn: " << e.what() << "\n";
+          }
+        }
+      } else {
+        std::cerr << "flockmap run: the monitor left no results (it was lost)\n";
+      }
+    }
     if (bad_input) {
       std::ifstream log(logs / "monitor.log");
       for (std::string line; std::getline(log, line);) {

@@ -133,12 +133,15 @@ int main(int argc, char** argv) {
     flockmap::dds::LoopStats stats;
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats);
     writer.close();
-    if (result != flockmap::dds::LoopResult::finished)
-      return app::exit_status(result, "flockmap-monitor");
-
+    // Whatever happened, what the swarm had mapped is written; a run that did not reach its
+    // last step says so (status, incomplete_reason, steps_completed).
+    const bool complete = result == flockmap::dds::LoopResult::finished;
     writer.write_map(node);
     nlohmann::json m = monitor::metrics_json(s, node.summary());
     m["mode"] = "run";
+    m["status"] = complete ? "complete" : "incomplete";
+    m["steps_completed"] = runner.step();
+    if (!complete) m["incomplete_reason"] = flockmap::dds::describe(result);
     m["wall_seconds"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     auto held = bus.lock();
@@ -191,6 +194,7 @@ int main(int argc, char** argv) {
     m["dds_profile"] = c.dds.profile;
     m["dds_domain"] = c.dds.domain;
     writer.write_metrics(m);
+    if (!complete) return app::exit_status(result, "flockmap-monitor");
     std::printf("done dir=%s\n", dir.c_str());
     std::fflush(stdout);
     return app::kExitOk;

@@ -217,6 +217,7 @@ SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir
   out.dir = dir;
   nlohmann::json metrics = monitor::metrics_json(s, out.summary);
   metrics["mode"] = "sim";
+  metrics["status"] = "complete";
   metrics["wall_seconds"] = out.wall_seconds;
   metrics["informed_replacements"] = swarm.leader().replacements();
   metrics["map_cells_by_agent"] = monitor::cells_by_agent(swarm.monitor().global_map());

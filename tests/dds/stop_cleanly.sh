@@ -34,6 +34,16 @@ run_and_stop() {
   check "$name: no flockmap process is left" bash -c "! pgrep -f 'flockmap-(agent|leader|monitor) --scenario $out/' >/dev/null"
   check "$name: no stale shared-memory segment is left ($(ls /dev/shm | wc -l) files in /dev/shm)" \
     bash -c "[[ -z \$(ls /dev/shm) ]]"
+  if [[ $how != monitor ]]; then
+    # What the swarm had is kept: the map and the metrics, marked incomplete, and the pictures.
+    check "$name: map.csv of what it had" test -s "$out/map.csv"
+    check "$name: metrics.json says incomplete" \
+      test "$(json "$out/metrics.json" "m['status'], 0 < m['steps_completed'] < 3000")" = "incomplete True"
+    check "$name: and why ($(json "$out/metrics.json" "m.get('incomplete_reason')"))" \
+      test "$(json "$out/metrics.json" "'incomplete_reason' in m")" = True
+    check "$name: the pictures of what it had" test -s "$out/maps.png"
+    check "$name: the launcher says what it kept" grep -q "marked incomplete" "$work/$name.out"
+  fi
 }
 
 run_and_stop interrupt int
