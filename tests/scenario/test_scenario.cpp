@@ -370,6 +370,22 @@ TEST_CASE("agent counts are checked", "[scenario][errors]") {
   CHECK(parse_scenario(edit_line("informed:", "informed: 0"), "t").agents.informed == 0);
 }
 
+TEST_CASE("agents.capacity: ids for joining agents, never fewer than count", "[scenario]") {
+  CHECK(parse_scenario(builtin_paper_yaml(), "t").agents.capacity == 7);
+  const std::string roomy = edit_line("count: 7", "count: 7\n  capacity: 10");
+  const Scenario s = parse_scenario(roomy, "t");
+  CHECK(s.agents.capacity == 10);
+  CHECK(parse_scenario(flockmap::scenario::to_yaml(s), "t").agents.capacity == 10);
+  check_error(edit_line("count: 7", "count: 7\n  capacity: 5"), "agents.capacity",
+              "5 is fewer than agents.count = 7");
+  // --agents keeps the spare ids spare.
+  Scenario more = s;
+  flockmap::scenario::Overrides o;
+  o.agents = 20;
+  flockmap::scenario::apply_overrides(more, o);
+  CHECK(more.agents.capacity == 23);
+}
+
 TEST_CASE("enumerations are checked", "[scenario][errors]") {
   check_error(edit_line("weights:", "weights: wd3"), "consensus.weights",
               "expected ratio, wd1 or wd2, got 'wd3'");
