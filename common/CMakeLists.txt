@@ -52,5 +52,5 @@ add_library(flockmap_dds
   src/dds/recipient_filter.cpp
 )
 target_include_directories(flockmap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(flockmap_dds PUBLIC flockmap::protocol flockmap::wire fastrtps spdlog::spdlog PRIVATE flockmap::warnings)
+target_link_libraries(flockmap_dds PUBLIC flockmap::protocol flockmap::scenario flockmap::wire fastrtps spdlog::spdlog PRIVATE flockmap::warnings)
 add_library(flockmap::dds ALIAS flockmap_dds)

@@ -57,6 +57,7 @@ flockmap_add_dds_test(dds_stop_cleanly stop_cleanly.sh 15)
 flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)
 flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
 flockmap_add_dds_test(dds_join_running join_running.sh 18)
+flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS

@@ -103,7 +103,6 @@ int main(int argc, char** argv) {
                    runner.round());
     }
     app::write_stats(stats_file, bus, stats, result);
-    return app::exit_status(result,
-                            flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
+    return app::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id), stats);
   });
 }

@@ -32,6 +32,7 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
   c.dds = to_dds_options(dso, c.scenario);
   c.loop.peer_timeout_seconds = dso.peer_timeout;
   c.loop.startup_seconds = dso.startup_timeout;
+  c.loop.scenario_yaml = scenario::to_yaml(c.scenario);
   const protocol::Schedule schedule = scenario::make_schedule(c.scenario);
   c.limits.agents = schedule.capacity;  // ids of joining agents too
   c.limits.cells = c.scenario.make_grid().size();
@@ -84,6 +85,15 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   std::ofstream f(path);
   f << j.dump(2) << '\n';
   if (!f) spdlog::error("cannot write {}", path);
+}
+
+int exit_status(dds::LoopResult r, const std::string& who, const dds::LoopStats& stats) {
+  if (r == dds::LoopResult::refused) {
+    std::fprintf(stderr, "%s: bad input: %s\n", who.c_str(), stats.refused.c_str());
+    spdlog::error("{} refused to start: {}", who, stats.refused);
+    return kExitBadInput;
+  }
+  return exit_status(r, who);
 }
 
 int exit_status(dds::LoopResult r, const std::string& who) {

@@ -47,6 +47,6 @@ int main(int argc, char** argv) {
     const auto result =
         flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats, log_informed);
     app::write_stats(stats_file, bus, stats, result);
-    return app::exit_status(result, "flockmap-leader");
+    return app::exit_status(result, "flockmap-leader", stats);
   });
 }

@@ -133,6 +133,10 @@ int main(int argc, char** argv) {
     flockmap::dds::LoopStats stats;
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats);
     writer.close();
+    if (result == flockmap::dds::LoopResult::refused || runner.step() == 0) {
+      // It never took part, or nothing was mapped: there is nothing to write.
+      return app::exit_status(result, "flockmap-monitor", stats);
+    }
     // Whatever happened, what the swarm had mapped is written; a run that did not reach its
     // last step says so (status, incomplete_reason, steps_completed).
     const bool complete = result == flockmap::dds::LoopResult::finished;

@@ -737,3 +737,19 @@ TEST_CASE("start_positions gives up on a region too wide to connect", "[scenario
     CHECK_THAT(e.reason(), Contains("could not place 7 agents"));
   }
 }
+
+TEST_CASE("first_difference names the first key at which two scenarios differ", "[scenario]") {
+  using flockmap::scenario::first_difference;
+  using flockmap::scenario::to_yaml;
+  const Scenario a = parse_scenario(builtin_paper_yaml(), "t");
+  CHECK(first_difference(to_yaml(a), to_yaml(a)).empty());
+  Scenario b = a;
+  b.agents.comm_range = 1.3;
+  const std::string d = first_difference(to_yaml(a), to_yaml(b));
+  INFO(d);
+  CHECK(d.rfind("agents.comm_range: ", 0) == 0);
+  CHECK(d.find("1.3") != std::string::npos);
+  Scenario c = a;
+  c.consensus.f_w1 = 0.25;
+  CHECK(first_difference(to_yaml(a), to_yaml(c)).rfind("consensus.f_w1: ", 0) == 0);
+}

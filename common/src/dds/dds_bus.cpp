@@ -58,6 +58,9 @@ core::AgentId agent_of(const std::string& name) {
   return static_cast<core::AgentId>(std::stol(digits));
 }
 
+// A scenario file far larger than any real one; a longer announcement is refused.
+constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
 // With max_blocking_time 1 s: about as long as a dead reader's lease (DdsOptions).
 constexpr int kWriteAttempts = 30;
 
@@ -267,6 +270,7 @@ DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
   topic<wire::MeasurementReportPubSubType>(kMeasurementTopic);
   topic<wire::EstimateReportPubSubType>(kEstimateTopic);
   topic<wire::GlobalMapPubSubType>(kMapTopic);
+  topic<wire::ProcessConfigPubSubType>(kConfigTopic);
 }
 
 DdsBus::Impl::~Impl() {
@@ -354,7 +358,8 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   // Every counter exists before the first reader does: a reader's listener may run (on a DDS
   // thread) while later readers are still being created, and must never see the map change.
   for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
-                        kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic}) {
+                        kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic,
+                        kConfigTopic}) {
     counters_[t];
   }
   impl_ = std::make_unique<Impl>(*this, options);
@@ -404,6 +409,22 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
           return duplicates == 0 ? std::string() : std::string("duplicate sample");
         });
   };
+
+  // Every process of the swarm says which scenario it runs; every one but the leader checks
+  // it against the leader's before step 0 (run_endpoint).
+  if (role != Role::tool) {
+    io.add_writer(kConfigTopic);
+    io.add_reader<wire::ProcessConfig>(
+        kConfigTopic, io.topics_.at(kConfigTopic),
+        [this](const wire::ProcessConfig& w, const Sender& sender) {
+          if (w.name() != sender.name) return std::string("wrong sender");
+          if (w.scenario().size() > kMaxScenarioBytes) return std::string("scenario too long");
+          if (sender.name == participant_name(Role::leader)) {
+            leader_config_.emplace(w.scenario(), w.version());
+          }
+          return std::string();
+        });
+  }
 
   switch (role) {
     case Role::agent: {
@@ -677,6 +698,19 @@ void DdsBus::publish_map(const wire::GlobalMap& m) {
 void DdsBus::renew() {
   renew_ = true;
   spdlog::info("renewing this process's DDS readers and writers");
+}
+
+void DdsBus::publish_config(const std::string& scenario_yaml) {
+  wire::ProcessConfig c;
+  c.name(participant_name(role_, id_));
+  c.version(wire::PROTOCOL_VERSION);
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a
+  for (const unsigned char ch : scenario_yaml) h = (h ^ ch) * 1099511628211ull;
+  c.scenario_hash(h);
+  c.scenario(scenario_yaml);
+  if (role_ == Role::leader) leader_config_.emplace(scenario_yaml, wire::PROTOCOL_VERSION);
+  ++counters_.at(kConfigTopic).sent;
+  outbox_.emplace_back([this, c] { impl_->write(kConfigTopic, c); });
 }
 
 void DdsBus::flush() {

@@ -770,4 +770,52 @@ std::string to_yaml(const Scenario& s) {
   return out;
 }
 
+namespace {
+// The lines of a to_yaml() text, each with the dotted path of its key ("agents.count").
+std::vector<std::pair<std::string, std::string>> keyed_lines(const std::string& text) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::vector<std::pair<std::size_t, std::string>> parents;  // (indent, key)
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    const std::size_t indent = line.find_first_not_of(' ');
+    if (indent == std::string::npos || line[indent] == '#') continue;
+    while (!parents.empty() && parents.back().first >= indent) parents.pop_back();
+    std::string path;
+    for (const auto& p : parents) path += p.second + ".";
+    const std::size_t colon = line.find(':', indent);
+    const bool item = line[indent] == '-';
+    const std::string key = item || colon == std::string::npos
+                                ? std::string("[item]")
+                                : line.substr(indent, colon - indent);
+    out.emplace_back(path + key, line.substr(indent));
+    if (!item && colon != std::string::npos && line.find_first_not_of(' ', colon + 1) == std::string::npos) {
+      parents.emplace_back(indent, key);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+std::string first_difference(const std::string& here, const std::string& there) {
+  if (here == there) return "";
+  const auto a = keyed_lines(here);
+  const auto b = keyed_lines(there);
+  const std::size_t n = std::min(a.size(), b.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (a[i] != b[i]) {
+      return a[i].first + ": '" + a[i].second + "' here, '" + b[i].second + "' there" +
+             (a[i].first != b[i].first ? " (key " + b[i].first + ")" : std::string());
+    }
+  }
+  if (a.size() != b.size()) {
+    const auto& longer = a.size() > b.size() ? a : b;
+    return longer[n].first + ": only " + (a.size() > b.size() ? "here" : "there");
+  }
+  return "the texts differ in spacing only";
+}
+
 }  // namespace flockmap::scenario

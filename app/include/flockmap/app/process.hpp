@@ -32,5 +32,7 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
 
 /// Prints why a loop ended (if it did not finish) and returns the exit status.
 int exit_status(dds::LoopResult r, const std::string& who);
+/// The same, with the reason a process refused to start (bad input: exit 2).
+int exit_status(dds::LoopResult r, const std::string& who, const dds::LoopStats& stats);
 
 }  // namespace flockmap::app

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -54,6 +55,11 @@ class DdsBus final : public protocol::Bus {
   void publish(const protocol::MeasurementReport& m) override;
   void publish(const protocol::EstimateReport& m) override;
   void publish_map(const wire::GlobalMap& m);
+  /// Announces this process's resolved scenario (flockmap/config, transient-local).
+  void publish_config(const std::string& scenario_yaml);
+  /// The leader's announced scenario and protocol version, once it has come. @pre lock() held.
+  const std::string* leader_scenario() const { return leader_config_ ? &leader_config_->first : nullptr; }
+  std::uint32_t leader_version() const { return leader_config_ ? leader_config_->second : 0; }
 
   const protocol::Pose* pose(core::AgentId a, core::Step s) override;
   const protocol::Pose* latest_pose(core::AgentId a) override;
@@ -150,6 +156,7 @@ class DdsBus final : public protocol::Bus {
   std::set<core::AgentId> lost_;  ///< suspected now
   std::uint64_t returns_ = 0;
   bool renew_ = false;
+  std::optional<std::pair<std::string, std::uint32_t>> leader_config_;
   std::map<core::AgentId, core::Step> last_pose_step_;
   /// Latest (step, round) heard from each agent: a pose counts as round -1 of its step.
   std::map<core::AgentId, std::pair<core::Step, int>> progress_;

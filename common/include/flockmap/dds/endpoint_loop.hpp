@@ -9,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "flockmap/dds/dds_bus.hpp"
+#include "flockmap/scenario/scenario.hpp"
 
 namespace flockmap::dds {
 
@@ -24,17 +25,22 @@ struct LoopOptions {
   bool needs_monitor = true;
   /// This agent joins a running swarm: it waits for nobody at start-up.
   bool joining = false;
+  /// This process's resolved scenario (scenario::to_yaml). Announced at start; a process other
+  /// than the leader refuses to start (LoopResult::refused) if the leader's differs. Empty:
+  /// neither (tests of the loop alone).
+  std::string scenario_yaml;
   /// What the runner is doing, for the log when a wait times out (may be empty).
   std::function<std::string()> describe;
 };
 
-enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, nobody_came };
+enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, nobody_came, refused };
 
 const char* describe(LoopResult r);
 
 /// Counts of what went wrong, for metrics and summaries.
 struct LoopStats {
   std::uint64_t timeouts = 0;  ///< peers dropped by peer_timeout_seconds
+  std::string refused;         ///< why this process refused to start (LoopResult::refused)
 };
 
 /// Runs `runner` (AgentRunner, LeaderRunner or MonitorRunner) to the end over `bus`: waits
@@ -51,15 +57,37 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
   {
     // Start-up: everyone this endpoint needs is discovered (samples sent before a reader
     // matched still arrive: every topic is transient-local).
+    if (!o.scenario_yaml.empty()) {
+      {
+        auto held = bus.lock();
+        bus.publish_config(o.scenario_yaml);
+      }
+      bus.flush();
+    }
     auto held = bus.lock();
     const auto deadline = clock::now() + std::chrono::duration<double>(o.startup_seconds);
+    bool config_checked = o.scenario_yaml.empty() || bus.role() == Role::leader;
     while (!stop) {
+      if (!config_checked && bus.leader_scenario() != nullptr) {
+        config_checked = true;
+        if (bus.leader_version() != wire::PROTOCOL_VERSION) {
+          stats.refused = "the leader speaks protocol version " +
+                          std::to_string(bus.leader_version()) + ", this process version " +
+                          std::to_string(wire::PROTOCOL_VERSION);
+          return LoopResult::refused;
+        }
+        const std::string diff = scenario::first_difference(o.scenario_yaml, *bus.leader_scenario());
+        if (!diff.empty()) {
+          stats.refused = "this process's scenario differs from the leader's at " + diff;
+          return LoopResult::refused;
+        }
+      }
       const bool agents_in = o.joining || bus.agents_seen() + (bus.role() == Role::agent ? 1 : 0) >= agents;
       const bool leader_in =
           !o.needs_leader || bus.role() == Role::leader || bus.seen(Role::leader);
       const bool monitor_in =
           !o.needs_monitor || bus.role() == Role::monitor || bus.seen(Role::monitor);
-      if (agents_in && leader_in && monitor_in) break;
+      if (agents_in && leader_in && monitor_in && config_checked) break;
       if (clock::now() > deadline) {
         if (!leader_in) return LoopResult::leader_lost;
         if (!monitor_in) return LoopResult::monitor_lost;
@@ -160,6 +188,8 @@ inline const char* describe(LoopResult r) {
       return "the monitor was lost (or never came)";
     case LoopResult::nobody_came:
       return "no agent is left";
+    case LoopResult::refused:
+      return "refused to start (its version or scenario differs from the leader's)";
   }
   return "?";
 }

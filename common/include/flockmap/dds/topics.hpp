@@ -17,6 +17,7 @@ inline constexpr const char* kLeaderStateTopic = "flockmap/leader_state";
 inline constexpr const char* kMeasurementTopic = "flockmap/measurement";
 inline constexpr const char* kEstimateTopic = "flockmap/estimate";
 inline constexpr const char* kMapTopic = "flockmap/map";
+inline constexpr const char* kConfigTopic = "flockmap/config";
 
 /// How many steps the leader lets the swarm run ahead of the monitor's last published map
 /// (the monitor takes no part in the lock-step, and a history it falls out of is lost to it).
@@ -66,6 +67,8 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
     p.reader_instances = 1;
   } else if (topic == kMeasurementTopic || topic == kEstimateTopic) {
     p.depth = 16;
+  } else if (topic == kConfigTopic) {
+    p.depth = 1;
   } else if (topic == kMapTopic) {
     p.depth = 1;
     p.reader_instances = 1;
