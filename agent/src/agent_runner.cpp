@@ -67,9 +67,16 @@ bool in_bits(const std::vector<std::uint8_t>& bits, core::AgentId a) {
 }  // namespace
 
 void AgentRunner::publish_pose() {
+  // A suspect that answered again before this pose goes out is not proposed after all: a
+  // cascade (we waited on it while it waited on the one that really stopped) costs no one.
+  std::vector<core::AgentId> answered;
+  for (const protocol::ViewChange& c : membership_.unannounced()) {
+    if (!c.join && !bus_.suspected(c.agent)) answered.push_back(c.agent);
+  }
+  for (core::AgentId a : answered) membership_.withdraw_leave(a);
   protocol::Pose p = node_.pose(step_);
   p.view = membership_.bits(step_);
-  p.changes = membership_.pending(step_);
+  p.changes = membership_.announce(step_);
   bus_.publish(p);
 }
 

@@ -85,8 +85,24 @@ Step Membership::left_at(AgentId a) const {
 ViewChange Membership::propose_leave(AgentId a, Step now) {
   ViewChange c{a, false, now + delay_};
   if (a < 0 || a >= capacity_ || leaving(a, now)) return ViewChange{a, false, -1};
-  add(c);
+  if (add(c)) unannounced_.push_back(c);
   return c;
+}
+
+bool Membership::withdraw_leave(AgentId a) {
+  for (auto it = unannounced_.begin(); it != unannounced_.end(); ++it) {
+    if (it->agent == a && !it->join) {
+      all_.erase(*it);
+      unannounced_.erase(it);
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<ViewChange> Membership::announce(Step s) {
+  unannounced_.clear();
+  return pending(s);
 }
 
 ViewChange Membership::propose_join(AgentId a, Step now) {
@@ -100,7 +116,7 @@ ViewChange Membership::propose_join(AgentId a, Step now) {
   // L + delay cannot be undone by one of them.
   const Step left = left_at(a);
   ViewChange c{a, true, std::max(now + delay_, left < 0 ? now + delay_ : left + delay_)};
-  add(c);
+  if (add(c)) unannounced_.push_back(c);
   return c;
 }
 

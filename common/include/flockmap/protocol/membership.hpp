@@ -66,7 +66,15 @@ class Membership {
   ViewChange propose_join(AgentId a, Step now);
 
   /// The changes not yet in effect at step `s` (effective > s): what a pose of step s carries.
+  /// Everything this endpoint proposed is announced from then on (see withdraw()).
+  std::vector<ViewChange> announce(Step s);
   std::vector<ViewChange> pending(Step s) const;
+  /// Takes back this endpoint's own proposal that `a` leave, if it has not been announced
+  /// yet (the suspect answered before our next pose went out): no one else can know of it.
+  /// Returns whether one was taken back.
+  bool withdraw_leave(AgentId a);
+  /// Own proposals not yet announced.
+  const std::vector<ViewChange>& unannounced() const { return unannounced_; }
   /// Whether a leave of `a` effective after `s` is pending (and no later join).
   bool leaving(AgentId a, Step s) const;
   /// The step from which `a` is out of the view for good so far (its latest leave), or -1.
@@ -98,6 +106,7 @@ class Membership {
   std::set<ViewChange> all_;      ///< every change known
   std::uint64_t late_ = 0;
   std::uint64_t conflicts_ = 0;
+  std::vector<ViewChange> unannounced_;
 };
 
 class Bus;
