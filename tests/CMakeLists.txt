@@ -58,6 +58,7 @@ flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)
 flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
 flockmap_add_dds_test(dds_join_running join_running.sh 18)
 flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
+flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS

@@ -283,6 +283,11 @@ int run_swarm(const RunOptions& o) {
   std::string failure;
   bool bad_input = false;
   std::map<std::string, std::string> agent_exits;
+  // A lost leader is started again with --resume (a few times at most): the target is a
+  // function of the step, so the run goes on as if nothing had happened.
+  constexpr int kMaxLeaderRestarts = 3;
+  int leader_restarts = 0;
+  std::vector<std::string> leader_losses;
   auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
   bool monitor_open = true;
   while (true) {
@@ -341,6 +346,18 @@ int run_swarm(const RunOptions& o) {
         } else if (!ok) {
           failure = "the monitor was lost (" + describe_status(*c.status) + ")";
         }
+      } else if (c.essential && !ok && leader_restarts < kMaxLeaderRestarts &&
+                 !(WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput)) {
+        ++leader_restarts;
+        leader_losses.push_back(describe_status(*c.status));
+        if (!o.quiet) {
+          std::cerr << (tty ? "\n" : "") << "flockmap run: the leader was lost ("
+                    << describe_status(*c.status) << "); restarting it\n";
+        }
+        c.pid = spawn(args({(bin / "flockmap-leader").string()},
+                           {"--resume", "--stats", (logs / "leader.stats.json").string()}),
+                      logs / fmt::format("leader-restart-{}.log", leader_restarts), -1);
+        c.status.reset();
       } else if (c.essential && !ok) {
         failure = "the leader was lost (" + describe_status(*c.status) + ")";
       } else if (!c.essential && !ok && agent_exits.count(c.name) == 0) {
@@ -409,6 +426,13 @@ int run_swarm(const RunOptions& o) {
     std::cerr << "flockmap run: the monitor left no readable metrics.json: " << e.what() << "\n";
     return kExitIncomplete;
   }
+  m["leader_restarts"] = leader_restarts;
+  m["leader_losses"] = leader_losses;
+  mf.close();
+  {
+    std::ofstream rewrite(out / "metrics.json");
+    rewrite << m.dump(2) << "\n";
+  }
   if (!o.quiet) {
     auto num = [&](const char* k) { return m[k].is_number() ? m[k].get<double>() : std::nan(""); };
     std::cout << fmt::format(
@@ -434,6 +458,10 @@ int run_swarm(const RunOptions& o) {
                                  changes[i]["step"].get<long long>(),
                                  changes[i]["informed"].dump());
       }
+    }
+    if (leader_restarts > 0) {
+      std::cout << fmt::format("  the leader was restarted {} time{} and resumed\n",
+                               leader_restarts, leader_restarts == 1 ? "" : "s");
     }
     std::cout << fmt::format("  {:.2f} s; results in {}\n", m["wall_seconds"].get<double>(),
                              out.string());

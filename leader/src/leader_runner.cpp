@@ -26,6 +26,14 @@ void LeaderRunner::send(core::AgentId a, core::Step s) {
   bus_.publish(protocol::LeaderCommand{a, s, target.q, target.p});
 }
 
+void LeaderRunner::resume(core::Step step, std::vector<core::AgentId> informed) {
+  step_ = step;
+  std::sort(informed.begin(), informed.end());
+  informed_ = informed;
+  sent_to_ = informed_;
+  sent_through_ = step - 1;
+}
+
 bool LeaderRunner::poll() {
   bool progressed = false;
   waiting_for_.clear();

@@ -1,6 +1,8 @@
 // flockmap-leader: the virtual leader, as its own process over DDS.
 #include <spdlog/spdlog.h>
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "flockmap/app/process.hpp"
@@ -15,6 +17,10 @@ int main(int argc, char** argv) {
   app::add_scenario_options(app, so);
   app::DdsCliOptions dso;
   app::add_dds_options(app, dso);
+  bool resume = false;
+  app.add_flag("--resume", resume,
+               "take over a running swarm whose leader was lost: from the step after the "
+               "monitor's latest map, with the informed agents the agents' poses report");
   std::string stats_file;
   app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
 
@@ -35,6 +41,47 @@ int main(int argc, char** argv) {
     runner.set_gate([&bus, &schedule, lag](core::Step t) {
       return t <= bus.monitor_step() + lag - schedule.estimate_every;
     });
+    if (resume) {
+      // Until the lost leader's lease has run out everywhere, the others still bind its name
+      // to it and refuse what we send: wait that long first (what they refused would not
+      // come again).
+      std::this_thread::sleep_for(std::chrono::duration<double>(1.5 * c.dds.lease_seconds + 0.5));
+      // Wait (bounded) for the monitor's map and every agent's latest pose (pose tracks are
+      // transient-local), then take over where the monitor needs the leader's states from.
+      const auto deadline = std::chrono::steady_clock::now() +
+                            std::chrono::duration<double>(c.loop.startup_seconds);
+      core::Step from = -1;
+      std::vector<core::AgentId> informed;
+      while (!stop && std::chrono::steady_clock::now() < deadline) {
+        {
+          auto held = bus.lock();
+          bool all = true;
+          informed.clear();
+          for (core::AgentId a = 0; a < s.agents.count; ++a) {
+            const protocol::Pose* p = bus.latest_pose(a);
+            if (p == nullptr) {
+              all = false;
+              continue;
+            }
+            if (p->informed) informed.push_back(a);
+          }
+          if (all && bus.monitor_step() >= 0) {
+            from = bus.monitor_step() + 1;
+            break;
+          }
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      if (from < 0) {
+        spdlog::error("--resume: the swarm's state did not come within {} s",
+                      c.loop.startup_seconds);
+        return app::kExitIncomplete;
+      }
+      std::string ids;
+      for (core::AgentId a : informed) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+      spdlog::info("resuming at step {} with informed agents {}", from, ids);
+      runner.resume(from, informed);
+    }
     flockmap::dds::LoopStats stats;
     std::vector<core::AgentId> informed;
     auto log_informed = [&] {

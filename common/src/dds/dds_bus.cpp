@@ -190,14 +190,35 @@ class DdsBus::Impl {
       const auto prefix = info.info.m_guid.guidPrefix;
       using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
       if (info.status == S::DISCOVERED_PARTICIPANT) {
-        // First come, first bound: a second participant using a taken name is an impostor.
-        if (impl_.prefix_of_name_.emplace(name, prefix).second)
+        // First come, first bound: a second participant using a taken name is not heard
+        // while the first lives; it takes the name if the first goes (a restarted process
+        // comes back before the lease of the one it replaces runs out).
+        if (impl_.prefix_of_name_.emplace(name, prefix).second) {
           impl_.sender_of_prefix_[prefix] = Sender{name, agent_of(name)};
+        } else if (impl_.prefix_of_name_.at(name) != prefix) {
+          impl_.claimant_of_name_[name] = prefix;
+        }
         impl_.bus_.on_participant(name, true);
       } else if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT) {
         const auto it = impl_.prefix_of_name_.find(name);
         if (it != impl_.prefix_of_name_.end() && it->second == prefix) {
           impl_.bus_.on_participant_left(name, info.status == S::DROPPED_PARTICIPANT);
+          // The name is free again: a restarted leader takes it (names prove nothing anyway;
+          // identity by certificate is for --secure).
+          impl_.prefix_of_name_.erase(it);
+          impl_.sender_of_prefix_.erase(prefix);
+          const auto next = impl_.claimant_of_name_.find(name);
+          if (next != impl_.claimant_of_name_.end()) {
+            impl_.prefix_of_name_[name] = next->second;
+            impl_.sender_of_prefix_[next->second] = Sender{name, agent_of(name)};
+            impl_.claimant_of_name_.erase(next);
+            impl_.bus_.on_participant(name, true);
+          }
+        } else {
+          const auto c = impl_.claimant_of_name_.find(name);
+          if (c != impl_.claimant_of_name_.end() && c->second == prefix) {
+            impl_.claimant_of_name_.erase(c);
+          }
         }
       }
       ++impl_.bus_.events_;
@@ -245,6 +266,7 @@ class DdsBus::Impl {
   void renew_endpoints();
   std::map<frtps::GuidPrefix_t, Sender> sender_of_prefix_;
   std::map<std::string, frtps::GuidPrefix_t> prefix_of_name_;
+  std::map<std::string, frtps::GuidPrefix_t> claimant_of_name_;  ///< waits for the name
   std::string own_name_;
   frtps::GuidPrefix_t own_prefix_;
 };

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <spdlog/spdlog.h>
@@ -103,6 +104,8 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     }
   }
   auto last_progress = clock::now();
+  bool leader_gone = false;  // since leader_gone_since
+  clock::time_point leader_gone_since = clock::now();
   int ambiguous = 0;
   int silent_periods = 0;
   while (true) {
@@ -124,9 +127,17 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
         // The leader leaves when it has sent its last step; only if we still wait for it
         // does its going matter. A runner that waits for agents does not (yet): the monitor
         // gathering the last estimates after the leader left in good order, for one.
+        // A lost leader may be restarted (flockmap run does): give it a timeout's time.
         if (o.needs_leader && bus.role() != Role::leader && bus.gone(Role::leader) &&
             runner.waiting_for().empty()) {
-          return LoopResult::leader_lost;
+          if (!leader_gone) leader_gone_since = clock::now();
+          leader_gone = true;
+          if (clock::now() - leader_gone_since >
+              std::chrono::duration<double>(o.peer_timeout_seconds)) {
+            return LoopResult::leader_lost;
+          }
+        } else {
+          leader_gone = false;
         }
         const auto now = clock::now();
         if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {

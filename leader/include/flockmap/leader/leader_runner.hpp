@@ -28,6 +28,11 @@ class LeaderRunner {
   /// Whether the last poll() stopped at the gate.
   bool gated() const { return gated_; }
 
+  /// A restarted leader takes over at step `step` with the informed set the agents report
+  /// (their poses' informed flags): the target is a function of the step alone, so it goes
+  /// on sending exactly what the lost one would have. @pre before the first poll().
+  void resume(core::Step step, std::vector<core::AgentId> informed);
+
   bool poll();
   bool finished() const { return step_ >= schedule_.steps; }
   core::Step step() const { return step_; }
