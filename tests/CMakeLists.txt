@@ -3,7 +3,7 @@ function(flockmap_add_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ${ARGN} Catch2::Catch2WithMain flockmap::warnings)
   add_test(NAME ${name} COMMAND ${name} --durations yes)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 600)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS unit)
 endfunction()
 
 flockmap_add_test(test_scenario scenario/test_scenario.cpp flockmap::scenario)
@@ -24,6 +24,7 @@ flockmap_add_test(test_field_grid core/test_field_grid.cpp flockmap::core)
 flockmap_add_test(test_plot plot/test_plot.cpp flockmap::plot flockmap::sim)
 add_test(NAME cli_compare COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare.sh $<TARGET_FILE:flockmap>)
 add_test(NAME cli_plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot.sh $<TARGET_FILE:flockmap>)
+set_tests_properties(cli_bad_input cli_compare cli_plot PROPERTIES LABELS cli)
 
 # DDS system tests: real processes over Fast DDS, each inside a private network namespace with
 # only loopback (scripts/netns-run), on its own domain, one at a time (RESOURCE_LOCK).

@@ -14,10 +14,7 @@ check "the two scenarios differ in agents.comm_range only" \
   >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
-for _ in $(seq 1 300); do
-  grep -q "informed agents" "$work/run/logs/leader.log" 2>/dev/null && break
-  sleep 0.1
-done
+informed_at_start "$work/run" >/dev/null  # the swarm has started
 timeout 60 "$bin/flockmap-agent" --id 7 --join --scenario "$work/other.yaml" --domain "$domain" \
   >"$work/intruder.log" 2>&1
 rc=$?

@@ -11,16 +11,9 @@ short_scenario "$src" 1500 "$work/s.yaml" || exit 1
   --lease 120 --timeout 5 >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
-for _ in $(seq 1 300); do
-  [[ -f $work/run/series.csv && $(wc -l <"$work/run/series.csv") -gt 400 ]] && break
-  sleep 0.1
-done
-informed=$(sed -n 's/.*step 0: informed agents \([0-9,]*\).*/\1/p' "$work/run/logs/leader.log" | head -n 1)
-victim=""
-for i in 0 1 2 3 4 5 6; do
-  [[ ",$informed," == *",$i,"* ]] || { victim=$i; break; }
-done
-pid=$(pgrep -f "flockmap-agent --id $victim --scenario $work/run/" | head -n 1)
+wait_for_steps "$work/run" 400
+victim=$(first_uninformed "$work/run")
+pid=$(agent_pid "$work/run" "$victim")
 check "agent $victim is running (pid $pid)" test -n "$pid"
 kill -STOP "$pid"
 timeout 120 tail --pid=$run -f /dev/null

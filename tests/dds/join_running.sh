@@ -14,10 +14,7 @@ check "the scenario has room for an eighth agent" grep -q "^  capacity: 8" "$wor
   >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
-for _ in $(seq 1 300); do
-  [[ -f $work/run/series.csv && $(wc -l <"$work/run/series.csv") -gt 300 ]] && break
-  sleep 0.1
-done
+wait_for_steps "$work/run" 300
 # Put it down next to agent 1, where the flock is now.
 pos=$(awk -F, '$2 == 1 { x = $3; y = $4 } END { printf "%.3f,%.3f", x + 0.3, y }' "$work/run/trajectories.csv")
 "$bin/flockmap-agent" --id 7 --join --at "$pos" --scenario "$work/s.yaml" --domain "$domain" \

@@ -11,10 +11,7 @@ short_scenario "$src" 1500 "$work/s.yaml" || exit 1
   --no-plots >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
-for _ in $(seq 1 300); do
-  [[ -f $work/run/series.csv && $(wc -l <"$work/run/series.csv") -gt 600 ]] && break
-  sleep 0.1
-done
+wait_for_steps "$work/run" 600
 check "the leader is running" pkill -9 -f "flockmap-leader --scenario $work/run/"
 timeout 150 tail --pid=$run -f /dev/null
 wait $run

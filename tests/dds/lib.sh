@@ -43,6 +43,34 @@ json() {  # json FILE PYTHON_EXPRESSION_ON_m
   python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print($2)" "$1"
 }
 
+wait_for_steps() {  # wait_for_steps RUN_DIR N: until the monitor has written N steps (30 s at most)
+  for _ in $(seq 1 300); do
+    [[ -f $1/series.csv && $(wc -l <"$1/series.csv") -gt $2 ]] && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+informed_at_start() {  # informed_at_start RUN_DIR: the leader's informed agents of step 0 (a,b)
+  for _ in $(seq 1 300); do
+    grep -q "step 0: informed agents" "$1/logs/leader.log" 2>/dev/null && break
+    sleep 0.1
+  done
+  sed -n 's/.*step 0: informed agents \([0-9,]*\).*/\1/p' "$1/logs/leader.log" | head -n 1
+}
+
+first_uninformed() {  # first_uninformed RUN_DIR: the lowest id the leader did not inform
+  local informed
+  informed=$(informed_at_start "$1")
+  for i in 0 1 2 3 4 5 6; do
+    [[ ",$informed," == *",$i,"* ]] || { echo "$i"; return 0; }
+  done
+}
+
+agent_pid() {  # agent_pid RUN_DIR ID: the pid of that run's agent process
+  pgrep -f "flockmap-agent --id $2 --scenario $1/" | head -n 1
+}
+
 show_logs() {  # show_logs RUN_DIR: the end of every process log, when something went wrong
   for f in "$1"/logs/*.log; do
     [[ -f $f ]] || continue

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Ctrl-C, or the loss of the leader or of the monitor, stops the whole local swarm cleanly:
-# a clear message, exit status 1, no process left behind, no stale shared-memory segment.
+# Ctrl-C, or the loss of the monitor, stops the whole local swarm cleanly: a clear message,
+# exit status 1, no process left behind, no stale shared-memory segment; after Ctrl-C, what the
+# swarm had is written and marked incomplete. (A lost leader is restarted: dds_kill_leader.)
 # usage (inside scripts/netns-run, which gives this test a private /dev/shm):
 #   stop_cleanly.sh BIN_DIR SOURCE_DIR DOMAIN
 source "$(dirname "$0")/lib.sh"
@@ -47,6 +48,5 @@ run_and_stop() {
 }
 
 run_and_stop interrupt int
-run_and_stop leader_lost leader
 run_and_stop monitor_lost monitor
 finish

@@ -743,6 +743,9 @@ TEST_CASE("first_difference names the first key at which two scenarios differ", 
   using flockmap::scenario::to_yaml;
   const Scenario a = parse_scenario(builtin_paper_yaml(), "t");
   CHECK(first_difference(to_yaml(a), to_yaml(a)).empty());
+  Scenario elsewhere = a;
+  elsewhere.source = "/somewhere/else.yaml";  // only the header comment differs
+  CHECK(first_difference(to_yaml(a), to_yaml(elsewhere)).empty());
   Scenario b = a;
   b.agents.comm_range = 1.3;
   const std::string d = first_difference(to_yaml(a), to_yaml(b));

@@ -815,7 +815,7 @@ std::string first_difference(const std::string& here, const std::string& there) 
     const auto& longer = a.size() > b.size() ? a : b;
     return longer[n].first + ": only " + (a.size() > b.size() ? "here" : "there");
   }
-  return "the texts differ in spacing only";
+  return "";  // they differ in comments (where each was resolved from) only
 }
 
 }  // namespace flockmap::scenario

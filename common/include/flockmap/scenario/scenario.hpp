@@ -123,7 +123,8 @@ void apply_overrides(Scenario& s, const Overrides& o);
 std::string to_yaml(const Scenario& s);
 
 /// The first key at which two scenarios written by to_yaml() differ, with both values
-/// ("agents.comm_range: 1.2 here, 1.5 there"); empty if the texts are the same.
+/// ("agents.comm_range: 1.2 here, 1.5 there"); empty if they are the same but for comments
+/// (to_yaml() names the file each was resolved from).
 std::string first_difference(const std::string& here, const std::string& there);
 
 }  // namespace flockmap::scenario
