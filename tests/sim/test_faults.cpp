@@ -48,6 +48,10 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 
 // The map is complete and as good as the centralised fusion of the same cells.
 void check_map(const Outcome& o, const Outcome& clean, double rmse_factor) {
+  WARN("figures: coverage " << o.summary.coverage << " (fault-free " << clean.summary.coverage
+                            << "), rmse " << o.summary.rmse << " vs centralised "
+                            << o.summary.centralized_rmse << " (ratio "
+                            << o.summary.rmse / o.summary.centralized_rmse << ")");
   INFO("coverage " << o.summary.coverage << " (fault-free " << clean.summary.coverage << "), rmse "
                    << o.summary.rmse << " vs centralised " << o.summary.centralized_rmse);
   CHECK(o.summary.coverage >= clean.summary.coverage - 0.02);
