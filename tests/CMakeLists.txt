@@ -10,6 +10,7 @@ flockmap_add_test(test_scenario scenario/test_scenario.cpp flockmap::scenario)
 flockmap_add_test(test_swarm sim/test_swarm.cpp flockmap::sim)
 flockmap_add_test(test_membership sim/test_membership.cpp flockmap::sim)
 flockmap_add_test(test_faults sim/test_faults.cpp flockmap::sim)
+flockmap_add_test(test_membership_rule protocol/test_membership_rule.cpp flockmap::protocol)
 flockmap_add_test(test_convert dds/test_convert.cpp flockmap::dds)
 flockmap_add_test(test_flock_settle sim/test_flock_settle.cpp flockmap::scenario)
 

@@ -56,6 +56,7 @@ int Membership::learn(const std::vector<ViewChange>& changes, Step now) {
       // Too late to apply where the others did: apply it at our next step (and say so).
       ++late_;
       ++late;
+      add(c);  // known (no second count), though folded past
       add(ViewChange{c.agent, c.join, view_step_ + 1});
     } else {
       if (c.effective <= now) ++late;
