@@ -146,14 +146,18 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           // dropping them too would take the whole swarm apart. If everyone we wait for
           // stopped at the same point, we cannot tell (a leader or monitor sees no consensus
           // rounds): the agents, who can, will sort it out; give them a few more periods.
+          // Even when they did not, the one furthest behind may be waiting on another one we
+          // wait for (an iterate of the hung one lost on the way: measured, an informed
+          // neighbour of a hung agent was dropped with it in 2 of 9 runs): several silent at
+          // once get one more period, in which the agents that wait on just one decide.
           const auto& waiting = runner.waiting_for();
           const auto lag = bus.laggards(waiting);
-          if (waiting.size() > 1 && lag.size() == waiting.size() && ambiguous < 3) {
+          const int patience = lag.size() == waiting.size() ? 3 : 1;
+          if (waiting.size() > 1 && ambiguous < patience) {
             ++ambiguous;
             std::string ids;
             for (core::AgentId a : waiting) ids += (ids.empty() ? "" : ",") + std::to_string(a);
-            spdlog::warn("step {}: the agents we wait for ({}) all went quiet at the same point; "
-                         "waiting on",
+            spdlog::warn("step {}: the agents we wait for ({}) all went quiet; waiting on",
                          runner.step(), ids);
           } else {
             ambiguous = 0;
@@ -180,6 +184,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     if (done) return LoopResult::finished;
     if (progressed) {
       last_progress = clock::now();
+      ambiguous = 0;
       continue;
     }
     auto held = bus.lock();
