@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs, with apt-get, whatever flockmap needs to build and test that is not yet here.
-# Debian bookworm; run as root (or with sudo available).
+# Installs, with apt-get, whatever flockmap needs to build and run that is not yet here;
+# with --tests also what only the tests need (headless Chromium for the live view test).
+# Debian bookworm; run as root (or with sudo available). Tests themselves install nothing.
 set -euo pipefail
 
 packages=(
@@ -10,6 +11,9 @@ packages=(
   libfastrtps-dev fastddsgen fastdds-tools
   iproute2 util-linux procps python3
 )
+if [[ ${1:-} == --tests ]]; then
+  packages+=(chromium chromium-driver)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

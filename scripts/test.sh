@@ -3,6 +3,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${FLOCKMAP_BUILD_DIR:-$root/build}
+"$root/scripts/deps.sh" --tests
 "$root/scripts/build.sh"
 cd "$build"
 ctest --output-on-failure --timeout 900 -j "$(nproc)"

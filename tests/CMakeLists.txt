@@ -64,11 +64,11 @@ flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
-# tests. live_view_browser installs chromium and chromium-driver with apt-get when they are
-# missing, outside the namespace (it needs the package mirror); live_view requires it.
+# tests. live_view_browser checks that chromium and chromium-driver are installed (scripts/test.sh
+# installs them: scripts/deps.sh --tests); live_view requires it.
 flockmap_add_test(test_live_snapshot live/test_live_snapshot.cpp flockmap::live_view)
-add_test(NAME live_view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/install_browser.sh)
-set_tests_properties(live_view_browser PROPERTIES TIMEOUT 900 FIXTURES_SETUP browser LABELS dds)
+add_test(NAME live_view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/check_browser.sh)
+set_tests_properties(live_view_browser PROPERTIES TIMEOUT 60 FIXTURES_SETUP browser LABELS dds)
 add_test(NAME live_view
          COMMAND ${FLOCKMAP_NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_view.sh ${FLOCKMAP_BIN}
                  ${PROJECT_SOURCE_DIR} 21)
