@@ -192,7 +192,10 @@ bool AgentRunner::advance() {
         waiting_for_ = roster_.waiting;
         return false;
       }
-      if (membership_.leaving(node_.id(), t)) {
+      // Out of the agreed view, or on the way out, or the others went on without us (their
+      // newer poses say so): a paused agent coming back can find every sample of a step it
+      // still needed, and must not go on as a member that no one else counts.
+      if (dropped_by_others()) {
         leave_swarm();
         return true;
       }

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <functional>
+#include <chrono>
 #include <stdexcept>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -339,6 +341,20 @@ void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescript
 }
 
 void DdsBus::Impl::renew_endpoints() {
+  // How many peers each endpoint had: the new ones are awaited until they have as many (or
+  // 3 s passed), since a peer writer keeps only its last few samples for a reader that
+  // matches late, and the swarm runs hundreds of steps a second.
+  std::vector<int> readers_had, writers_had;
+  for (auto& r : readers_) {
+    fdds::SubscriptionMatchedStatus st;
+    r.reader->get_subscription_matched_status(st);
+    readers_had.push_back(st.current_count);
+  }
+  for (auto& [name, w] : writers_) {
+    fdds::PublicationMatchedStatus st;
+    w->get_publication_matched_status(st);
+    writers_had.push_back(st.current_count);
+  }
   for (auto& [name, w] : writers_) {
     const fdds::DataWriterQos qos = w->get_qos();
     fdds::Topic* t = w->get_topic();
@@ -351,6 +367,24 @@ void DdsBus::Impl::renew_endpoints() {
     r.reader = subscriber_->create_datareader(r.description, r.qos, r.listener,
                                               fdds::StatusMask::data_available());
     if (r.reader == nullptr) throw std::runtime_error("could not create a DDS reader again");
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (std::chrono::steady_clock::now() < deadline) {
+    bool all = true;
+    std::size_t i = 0;
+    for (auto& r : readers_) {
+      fdds::SubscriptionMatchedStatus st;
+      r.reader->get_subscription_matched_status(st);
+      all = all && st.current_count >= readers_had[i++];
+    }
+    i = 0;
+    for (auto& [name, w] : writers_) {
+      fdds::PublicationMatchedStatus st;
+      w->get_publication_matched_status(st);
+      all = all && st.current_count >= writers_had[i++];
+    }
+    if (all) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
 
