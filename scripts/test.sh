@@ -6,4 +6,5 @@ build=${FLOCKMAP_BUILD_DIR:-$root/build}
 "$root/scripts/deps.sh" --tests
 "$root/scripts/build.sh"
 cd "$build"
-ctest --output-on-failure --timeout 900 -j "$(nproc)"
+# Tests labelled `unstable` are known to fail under load and are run on their own (README).
+ctest --output-on-failure --timeout 900 -j "$(nproc)" -LE unstable

@@ -45,7 +45,18 @@ int main(int argc, char** argv) {
       // Until the lost leader's lease has run out everywhere, the others still bind its name
       // to it and refuse what we send: wait that long first (what they refused would not
       // come again).
-      std::this_thread::sleep_for(std::chrono::duration<double>(1.5 * c.dds.lease_seconds + 0.5));
+      // We see the lost one go too (its lease runs out here as there): wait for that, at most
+      // three leases, then half a lease more for the others' lease checks.
+      const auto gone_by = std::chrono::steady_clock::now() +
+                           std::chrono::duration<double>(3.0 * c.dds.lease_seconds + 1.0);
+      while (!stop && std::chrono::steady_clock::now() < gone_by) {
+        {
+          auto held = bus.lock();
+          if (bus.gone(flockmap::dds::Role::leader)) break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+      std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * c.dds.lease_seconds + 0.5));
       // Wait (bounded) for the monitor's map and every agent's latest pose (pose tracks are
       // transient-local), then take over where the monitor needs the leader's states from.
       const auto deadline = std::chrono::steady_clock::now() +
