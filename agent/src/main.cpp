@@ -1,7 +1,6 @@
 // flockmap-agent: one sensor of a swarm, as its own process over DDS.
 #include <cstdio>
 #include <cmath>
-#include <cstdlib>
 #include <vector>
 #include <memory>
 
@@ -98,10 +97,6 @@ int main(int argc, char** argv) {
     };
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats,
                                                     log_membership);
-    if (std::getenv("FLOCKMAP_DEBUG_END") != nullptr) {
-      spdlog::info("ended at step {} ({}), round {}", runner.step(), agent::to_string(runner.phase()),
-                   runner.round());
-    }
     app::write_stats(stats_file, bus, stats, result);
     return app::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id), stats);
   });

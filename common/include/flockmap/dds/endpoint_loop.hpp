@@ -34,7 +34,7 @@ struct LoopOptions {
   std::function<std::string()> describe;
 };
 
-enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, nobody_came, refused };
+enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, refused };
 
 const char* describe(LoopResult r);
 
@@ -202,8 +202,6 @@ inline const char* describe(LoopResult r) {
       return "the leader was lost (or never came)";
     case LoopResult::monitor_lost:
       return "the monitor was lost (or never came)";
-    case LoopResult::nobody_came:
-      return "no agent is left";
     case LoopResult::refused:
       return "refused to start (its version or scenario differs from the leader's)";
   }
