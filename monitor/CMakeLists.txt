@@ -1,6 +1,8 @@
 # The monitor's logic (global map, centralised baseline, series, metrics), its protocol
 # runner over a Bus, and the results folder writer.
 add_library(flockmap_monitor_node
+  src/checkpoint.cpp
+  src/journal.cpp
   src/monitor_node.cpp
   src/monitor_runner.cpp
   src/results.cpp

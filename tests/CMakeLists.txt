@@ -61,6 +61,7 @@ flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
 flockmap_add_dds_test(dds_join_running join_running.sh 18)
 flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
 flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
+flockmap_add_dds_test(dds_kill_monitor kill_monitor.sh 22)
 # Not yet reliable under load (failed 2 of 7 runs with the machine busy: the restarted leader's
 # take-over races the lost one's lease); scripts/test.sh leaves the label `unstable` out until
 # it is. Run it with: ctest --test-dir build -L unstable
@@ -71,6 +72,7 @@ set_tests_properties(dds_kill_leader PROPERTIES LABELS "dds;unstable")
 # tests. live_view_browser checks that chromium and chromium-driver are installed (scripts/test.sh
 # installs them: scripts/deps.sh --tests); live_view requires it.
 flockmap_add_test(test_live_snapshot live/test_live_snapshot.cpp flockmap::live_view)
+flockmap_add_test(test_checkpoint monitor/test_checkpoint.cpp flockmap::sim)
 add_test(NAME live_view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/check_browser.sh)
 set_tests_properties(live_view_browser PROPERTIES TIMEOUT 60 FIXTURES_SETUP browser LABELS dds)
 add_test(NAME live_view

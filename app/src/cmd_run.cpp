@@ -284,10 +284,24 @@ int run_swarm(const RunOptions& o) {
   bool bad_input = false;
   std::map<std::string, std::string> agent_exits;
   // A lost leader is started again with --resume (a few times at most): the target is a
-  // function of the step, so the run goes on as if nothing had happened.
-  constexpr int kMaxLeaderRestarts = 3;
+  // function of the step, so the run goes on as if nothing had happened. So is a lost monitor:
+  // it takes up the run from its checkpoint, and the swarm's histories hold what came after.
+  constexpr int kMaxRestarts = 3;
   int leader_restarts = 0;
   std::vector<std::string> leader_losses;
+  int monitor_restarts = 0;
+  std::vector<std::string> monitor_losses;
+  auto restart_monitor = [&](Child& c) {
+    close(pipe_fds[0]);
+    if (pipe2(pipe_fds, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+    std::vector<std::string> extra = monitor_extra;
+    extra.push_back("--resume");
+    c.pid = spawn(args({(bin / "flockmap-monitor").string()}, extra),
+                  logs / fmt::format("monitor-restart-{}.log", monitor_restarts), pipe_fds[1]);
+    close(pipe_fds[1]);
+    c.status.reset();
+    pending.clear();
+  };
   auto last_print = std::chrono::steady_clock::now() - std::chrono::hours(1);
   bool monitor_open = true;
   while (true) {
@@ -339,14 +353,30 @@ int run_swarm(const RunOptions& o) {
       if (!c.status) continue;
       const bool ok = WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == 0;
       if (c.name == "monitor") {
+        const bool bad = WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput;
+        // One that stopped on its own (exit 1) said why in its results; one that was killed
+        // or crashed is started again if it left a checkpoint to take up.
+        const bool lost = !ok && !bad && !WIFEXITED(*c.status);
+        if (lost && monitor_restarts < kMaxRestarts &&
+            std::filesystem::exists(out / "checkpoint.json")) {
+          ++monitor_restarts;
+          monitor_losses.push_back(describe_status(*c.status));
+          if (!o.quiet) {
+            std::cerr << (tty ? "\n" : "") << "flockmap run: the monitor was lost ("
+                      << describe_status(*c.status) << "); restarting it\n";
+          }
+          restart_monitor(c);
+          monitor_open = true;
+          continue;
+        }
         monitor_done = true;
-        if (WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput) {
+        if (bad) {
           bad_input = true;  // for instance --http could not listen; monitor.log says why
           failure = "the monitor rejected its input";
         } else if (!ok) {
           failure = "the monitor was lost (" + describe_status(*c.status) + ")";
         }
-      } else if (c.essential && !ok && leader_restarts < kMaxLeaderRestarts &&
+      } else if (c.essential && !ok && leader_restarts < kMaxRestarts &&
                  !(WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput)) {
         ++leader_restarts;
         leader_losses.push_back(describe_status(*c.status));
@@ -428,6 +458,8 @@ int run_swarm(const RunOptions& o) {
   }
   m["leader_restarts"] = leader_restarts;
   m["leader_losses"] = leader_losses;
+  m["monitor_restarts"] = monitor_restarts;
+  m["monitor_losses"] = monitor_losses;
   mf.close();
   {
     std::ofstream rewrite(out / "metrics.json");
@@ -462,6 +494,11 @@ int run_swarm(const RunOptions& o) {
     if (leader_restarts > 0) {
       std::cout << fmt::format("  the leader was restarted {} time{} and resumed\n",
                                leader_restarts, leader_restarts == 1 ? "" : "s");
+    }
+    if (monitor_restarts > 0) {
+      std::cout << fmt::format("  the monitor was restarted {} time{} and resumed from its "
+                               "checkpoint\n",
+                               monitor_restarts, monitor_restarts == 1 ? "" : "s");
     }
     std::cout << fmt::format("  {:.2f} s; results in {}\n", m["wall_seconds"].get<double>(),
                              out.string());

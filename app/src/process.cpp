@@ -2,10 +2,12 @@
 
 #include <sys/resource.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
@@ -39,6 +41,7 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
   c.limits.rounds = schedule.rounds;
   c.limits.steps = schedule.steps;
   c.limits.track_every = schedule.estimate_every;
+  c.limits.sense_every = schedule.sense_every;
   return c;
 }
 
@@ -53,6 +56,20 @@ const std::atomic<bool>& stop_requested() {
   }();
   (void)installed;
   return g_stop;
+}
+
+void wait_until_gone(dds::DdsBus& bus, dds::Role role, double lease_seconds,
+                     const std::atomic<bool>& stop) {
+  const auto gone_by = std::chrono::steady_clock::now() +
+                       std::chrono::duration<double>(3.0 * lease_seconds + 1.0);
+  while (!stop && std::chrono::steady_clock::now() < gone_by) {
+    {
+      auto held = bus.lock();
+      if (bus.gone(role)) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * lease_seconds + 0.5));
 }
 
 void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats& stats,

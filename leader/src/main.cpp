@@ -1,6 +1,7 @@
 // flockmap-leader: the virtual leader, as its own process over DDS.
 #include <spdlog/spdlog.h>
 #include <chrono>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -36,27 +37,29 @@ int main(int argc, char** argv) {
     leader::LeaderRunner runner(bus, s.make_path(), schedule, s.dt,
                                 flockmap::dds::leader_lookahead(c.limits));
     // The monitor publishes its map every estimate_every steps; keep the swarm within
-    // monitor_lag() steps of it, so that it never falls out of a topic's history.
+    // monitor_lag() steps of it, so that it never falls out of a topic's history (a restarted
+    // monitor reads there what came after its checkpoint). A monitor that is gone is waited
+    // for a peer timeout's time (flockmap run restarts it); then the swarm goes on without
+    // it: the swarm never waits on the monitor for good.
     const int lag = flockmap::dds::monitor_lag(c.limits);
-    runner.set_gate([&bus, &schedule, lag](core::Step t) {
-      return t <= bus.monitor_step() + lag - schedule.estimate_every;
+    std::optional<std::chrono::steady_clock::time_point> monitor_gone_since;
+    runner.set_gate([&](core::Step t) {
+      if (t <= bus.monitor_step() + lag - schedule.estimate_every) return true;
+      if (!bus.gone(flockmap::dds::Role::monitor)) {
+        monitor_gone_since.reset();
+        return false;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (!monitor_gone_since) {
+        monitor_gone_since = now;
+        spdlog::warn("step {}: the monitor is gone; the swarm waits {} s for it to come back",
+                     t, c.loop.peer_timeout_seconds);
+      }
+      return now - *monitor_gone_since >
+             std::chrono::duration<double>(c.loop.peer_timeout_seconds);
     });
     if (resume) {
-      // Until the lost leader's lease has run out everywhere, the others still bind its name
-      // to it and refuse what we send: wait that long first (what they refused would not
-      // come again).
-      // We see the lost one go too (its lease runs out here as there): wait for that, at most
-      // three leases, then half a lease more for the others' lease checks.
-      const auto gone_by = std::chrono::steady_clock::now() +
-                           std::chrono::duration<double>(3.0 * c.dds.lease_seconds + 1.0);
-      while (!stop && std::chrono::steady_clock::now() < gone_by) {
-        {
-          auto held = bus.lock();
-          if (bus.gone(flockmap::dds::Role::leader)) break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-      std::this_thread::sleep_for(std::chrono::duration<double>(0.5 * c.dds.lease_seconds + 0.5));
+      app::wait_until_gone(bus, flockmap::dds::Role::leader, c.dds.lease_seconds, stop);
       // Wait (bounded) for the monitor's map and every agent's latest pose (pose tracks are
       // transient-local), then take over where the monitor needs the leader's states from.
       const auto deadline = std::chrono::steady_clock::now() +
@@ -94,6 +97,8 @@ int main(int argc, char** argv) {
       runner.resume(from, informed);
     }
     flockmap::dds::LoopStats stats;
+    flockmap::dds::LoopOptions loop = c.loop;
+    loop.needs_monitor = false;  // it paces the swarm by the monitor, but goes on without it
     std::vector<core::AgentId> informed;
     auto log_informed = [&] {
       if (runner.informed() == informed) return;
@@ -103,7 +108,7 @@ int main(int argc, char** argv) {
       spdlog::info("step {}: informed agents {}", runner.step() - 1, ids);
     };
     const auto result =
-        flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats, log_informed);
+        flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats, log_informed);
     app::write_stats(stats_file, bus, stats, result);
     return app::exit_status(result, "flockmap-leader", stats);
   });

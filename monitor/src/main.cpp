@@ -10,6 +10,8 @@
 
 #include "flockmap/app/process.hpp"
 #include "flockmap/dds/topics.hpp"
+#include "flockmap/monitor/checkpoint.hpp"
+#include "flockmap/monitor/journal.hpp"
 #include "flockmap/monitor/live_view.hpp"
 #include "flockmap/monitor/monitor_runner.hpp"
 #include "flockmap/monitor/results.hpp"
@@ -52,33 +54,6 @@ class MapPublisher final : public monitor::StepSink {
   protocol::Schedule schedule_;
 };
 
-// Progress lines on stdout for `flockmap run` (and people), and the informed set as it changes.
-class Journal final : public monitor::StepSink {
- public:
-  explicit Journal(core::Step total) : total_(total), every_(std::max<core::Step>(1, total / 200)) {}
-  void on_step(const std::vector<protocol::Pose>& /*poses*/, const protocol::LeaderState& leader,
-               const monitor::SeriesRow& row) override {
-    if (leader.informed != informed_) {
-      informed_ = leader.informed;
-      changes_.push_back({row.step, informed_});
-    }
-    if (row.step % every_ == 0 || row.step + 1 == total_) {
-      std::printf("progress step=%lld total=%lld coverage=%.6f rmse=%.6f members=%d\n",
-                  static_cast<long long>(row.step + 1), static_cast<long long>(total_),
-                  row.coverage, std::isnan(row.rmse) ? -1.0 : row.rmse, row.members);
-      std::fflush(stdout);
-    }
-  }
-  const std::vector<std::pair<core::Step, std::vector<core::AgentId>>>& informed_changes() const {
-    return changes_;
-  }
-
- private:
-  core::Step total_, every_;
-  std::vector<core::AgentId> informed_;
-  std::vector<std::pair<core::Step, std::vector<core::AgentId>>> changes_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -89,6 +64,10 @@ int main(int argc, char** argv) {
   app::add_dds_options(app, dso);
   std::string out;
   app.add_option("--out", out, "results folder (default: results/NAME-run-TIMESTAMP)");
+  bool resume = false;
+  app.add_flag("--resume", resume,
+               "take up a run whose monitor was lost, from the checkpoint in --out (the same "
+               "folder); the swarm's histories hold what came after it");
   std::string http;
   app.add_option("--http", http, "serve the live view (page, /events, /snapshot) at ADDR:PORT")
       ->check(CLI::Validator(
@@ -103,15 +82,27 @@ int main(int argc, char** argv) {
           "ADDR:PORT"));
 
   return app::run_main(app, argc, argv, [&]() -> int {
-    const auto start = std::chrono::steady_clock::now();
     app::init_logging("flockmap-monitor");
+    if (resume && out.empty()) {
+      throw scenario::ScenarioError("command line", "--resume",
+                                    "needs --out: the results folder of the run to take up");
+    }
     const app::ProcessContext c = app::make_context(so, dso);
     const auto& s = c.scenario;
-    const std::string dir = app::prepare_out_dir(out, s, "run");
+    const std::string dir = resume ? out : app::prepare_out_dir(out, s, "run");
     const auto& stop = app::stop_requested();
     const protocol::Schedule schedule = scenario::make_schedule(s);
     const core::Grid grid = s.make_grid();
     monitor::MonitorNode node(grid, grid.sample(*s.make_field()), s.agents.comm_range);
+    monitor::Checkpoint resumed;
+    if (resume) {
+      try {
+        resumed = monitor::read_checkpoint(dir, grid, schedule.capacity);
+      } catch (const std::runtime_error& e) {
+        throw scenario::ScenarioError("command line", "--resume", e.what());
+      }
+      node.restore(resumed.node);
+    }
     std::unique_ptr<monitor::LiveView> live;  // listening before DDS starts, up until we return
     if (!http.empty()) {
       try {
@@ -121,13 +112,27 @@ int main(int argc, char** argv) {
         throw scenario::ScenarioError("command line", "--http", e.what());
       }
     }
-    monitor::ResultsWriter writer(dir, s);
+    auto writer = resume ? monitor::ResultsWriter(dir, resumed.files) : monitor::ResultsWriter(dir, s);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::monitor, 0, c.limits);
     MapPublisher publisher(node, bus, schedule);
-    Journal journal(schedule.steps);
-    std::vector<monitor::StepSink*> sinks = {&writer, &publisher, &journal};
+    monitor::Journal journal(schedule.steps);
+    journal.restore(resumed.informed_changes);
+    // The checkpoint before the map goes out: the leader paces the swarm from the published
+    // map's step, so the swarm's histories always reach back to the checkpoint's.
+    std::vector<monitor::StepSink*> sinks = {&writer, &journal};
     if (live) sinks.push_back(live.get());
-    monitor::MonitorRunner runner(node, bus, schedule, sinks);
+    monitor::MonitorRunner runner(node, bus, schedule, {});
+    monitor::Checkpointer checkpointer(node, runner, writer, journal, schedule, resumed);
+    sinks.push_back(&checkpointer);
+    sinks.push_back(&publisher);
+    runner.set_sinks(sinks);
+    if (resume) {
+      // The lost monitor's name stays bound to it until its lease runs out (the leader would
+      // refuse our maps until then): wait until we see it go too, then half a lease more.
+      app::wait_until_gone(bus, flockmap::dds::Role::monitor, c.dds.lease_seconds, stop);
+      runner.resume(resumed.step + 1, resumed.membership, resumed.late);
+      spdlog::info("resuming at step {} from the checkpoint in {}", resumed.step + 1, dir);
+    }
     flockmap::dds::LoopOptions loop = c.loop;
     loop.needs_monitor = false;
     flockmap::dds::LoopStats stats;
@@ -145,9 +150,20 @@ int main(int argc, char** argv) {
     m["mode"] = "run";
     m["status"] = complete ? "complete" : "incomplete";
     m["steps_completed"] = runner.step();
-    if (!complete) m["incomplete_reason"] = flockmap::dds::describe(result);
-    m["wall_seconds"] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!complete) {
+      // A resumed monitor that got nowhere found the swarm gone: it had finished (a monitor
+      // lost in its last steps) or was lost itself meanwhile.
+      const bool found_nobody = resume && runner.step() == resumed.step + 1 &&
+                                result != flockmap::dds::LoopResult::interrupted;
+      m["incomplete_reason"] =
+          found_nobody ? "this monitor took up the run at step " + std::to_string(runner.step()) +
+                             " but the swarm had finished or gone; the results are what its "
+                             "checkpoint held"
+                       : std::string(flockmap::dds::describe(result));
+      if (found_nobody) spdlog::error("{}", m["incomplete_reason"].get<std::string>());
+    }
+    m["wall_seconds"] = checkpointer.wall_seconds();
+    m["monitor_resumed_at"] = checkpointer.resumed_at();
     auto held = bus.lock();
     // Losses and joins as the swarm agreed on them (the monitor's own failure detector may
     // never have fired: it stops waiting for an agent once the leave is agreed).
@@ -175,7 +191,7 @@ int main(int argc, char** argv) {
     m["lost_agents"] = lost;
     m["joined_agents"] = joined;
     m["drops"] = lost.size();
-    m["membership_late_changes"] = runner.membership().late();
+    m["membership_late_changes"] = runner.late();
     m["map_cells_by_agent"] = monitor::cells_by_agent(node.global_map());
     nlohmann::json changes = nlohmann::json::array();
     for (const auto& [step, ids] : journal.informed_changes()) {
@@ -199,6 +215,8 @@ int main(int argc, char** argv) {
     m["dds_domain"] = c.dds.domain;
     writer.write_metrics(m);
     if (!complete) return app::exit_status(result, "flockmap-monitor");
+    std::error_code ignored;  // the run is complete: nothing to resume
+    std::filesystem::remove(std::filesystem::path(dir) / "checkpoint.json", ignored);
     std::printf("done dir=%s\n", dir.c_str());
     std::fflush(stdout);
     return app::kExitOk;

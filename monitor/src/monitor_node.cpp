@@ -82,6 +82,42 @@ SeriesRow MonitorNode::on_step(const StepInput& in) {
   return row;
 }
 
+MonitorState MonitorNode::state() const {
+  MonitorState s;
+  s.centralized_sums = centralized_.weighted_sums();
+  s.centralized_information = centralized_.information();
+  for (const auto& [id, m] : agent_maps_) s.agent_maps.push_back(m);
+  s.errors = errors_;
+  s.centralized_rmse = centralized_rmse_;
+  s.steps = steps_;
+  s.connected_steps = connected_steps_;
+  s.tracking_steps = tracking_steps_;
+  s.neighbour_sum = neighbour_sum_;
+  s.tracking_sum = tracking_sum_;
+  s.tracking_max = tracking_max_;
+  s.tracking_started = tracking_started_;
+  return s;
+}
+
+void MonitorNode::restore(const MonitorState& s) {
+  centralized_.restore(s.centralized_sums, s.centralized_information);
+  agent_maps_.clear();
+  for (const auto& m : s.agent_maps) agent_maps_[m.agent] = m;
+  std::vector<core::AgentMap> maps;
+  maps.reserve(agent_maps_.size());
+  for (const auto& [id, m] : agent_maps_) maps.push_back(m);
+  map_ = core::assemble_global_map(grid_.size(), maps);  // what on_step made of the same maps
+  errors_ = s.errors;
+  centralized_rmse_ = s.centralized_rmse;
+  steps_ = s.steps;
+  connected_steps_ = s.connected_steps;
+  tracking_steps_ = s.tracking_steps;
+  neighbour_sum_ = s.neighbour_sum;
+  tracking_sum_ = s.tracking_sum;
+  tracking_max_ = s.tracking_max;
+  tracking_started_ = s.tracking_started;
+}
+
 RunSummary MonitorNode::summary() const {
   RunSummary s;
   s.steps = steps_;

@@ -18,6 +18,17 @@ MonitorRunner::MonitorRunner(MonitorNode& node, protocol::Bus& bus,
                     return ids;
                   }()) {}
 
+void MonitorRunner::resume(core::Step next, const std::vector<protocol::ViewChange>& history,
+                           std::uint64_t late) {
+  // Replayed as known from the start (none is late here: they were on time, or counted late
+  // where they were learned, which `late` carries).
+  membership_.learn(history, -1);
+  membership_.members(next);
+  late_before_ = late;
+  step_ = next;
+  bus_.release_before(next);
+}
+
 bool MonitorRunner::poll() {
   bool progressed = false;
   waiting_for_.clear();

@@ -35,11 +35,45 @@ ResultsWriter::ResultsWriter(std::filesystem::path dir, const scenario::Scenario
     f << scenario::to_yaml(scenario);
     if (!f) throw std::runtime_error((dir_ / "scenario.yaml").string() + ": write failed");
   }
+  const std::string trajectories_header = "step,agent,x,y,vx,vy,informed,target_x,target_y\n";
+  const std::string series_header =
+      "step,rmse,coverage,centralized_rmse,tracking_error,mean_neighbours,components,members\n";
   trajectories_ = open("trajectories.csv");
-  trajectories_ << "step,agent,x,y,vx,vy,informed,target_x,target_y\n";
+  trajectories_ << trajectories_header;
   series_ = open("series.csv");
-  series_ << "step,rmse,coverage,centralized_rmse,tracking_error,mean_neighbours,components,"
-             "members\n";
+  series_ << series_header;
+  written_ = {trajectories_header.size(), series_header.size()};
+}
+
+ResultsWriter::ResultsWriter(std::filesystem::path dir, Offsets at) : dir_(std::move(dir)) {
+  trajectories_ = reopen("trajectories.csv", at.trajectories);
+  series_ = reopen("series.csv", at.series);
+  written_ = at;
+}
+
+std::ofstream ResultsWriter::reopen(const std::string& name, std::uintmax_t size) {
+  const auto path = dir_ / name;
+  std::error_code ec;
+  const auto now = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error(path.string() + ": cannot resume it: " + ec.message());
+  if (now < size) {
+    throw std::runtime_error(path.string() + ": cannot resume it: it holds " + std::to_string(now) +
+                             " bytes, the checkpoint says " + std::to_string(size));
+  }
+  std::filesystem::resize_file(path, size, ec);
+  if (ec) throw std::runtime_error(path.string() + ": cannot cut it back: " + ec.message());
+  std::ofstream f(path, std::ios::binary | std::ios::app);
+  if (!f) throw std::runtime_error(path.string() + ": cannot open for writing");
+  return f;
+}
+
+ResultsWriter::Offsets ResultsWriter::flush() {
+  trajectories_.flush();
+  series_.flush();
+  if (!trajectories_ || !series_) {
+    throw std::runtime_error(dir_.string() + ": writing the per-step files failed");
+  }
+  return written_;
 }
 
 std::ofstream ResultsWriter::open(const std::string& name) {
@@ -66,6 +100,7 @@ void ResultsWriter::on_step(const std::vector<protocol::Pose>& poses,
     buffer_ += '\n';
   }
   trajectories_ << buffer_;
+  written_.trajectories += buffer_.size();
 
   buffer_.clear();
   fmt::format_to(std::back_inserter(buffer_), "{},", row.step);
@@ -76,6 +111,7 @@ void ResultsWriter::on_step(const std::vector<protocol::Pose>& poses,
   }
   fmt::format_to(std::back_inserter(buffer_), "{},{}\n", row.components, row.members);
   series_ << buffer_;
+  written_.series += buffer_.size();
 }
 
 void ResultsWriter::write_map(const MonitorNode& node) {

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Ctrl-C, or the loss of the monitor, stops the whole local swarm cleanly: a clear message,
-# exit status 1, no process left behind, no stale shared-memory segment; after Ctrl-C, what the
-# swarm had is written and marked incomplete. (A lost leader is restarted: dds_kill_leader.)
+# Ctrl-C, or the loss of a monitor that cannot be restarted, stops the whole local swarm
+# cleanly: a clear message, exit status 1, no process left behind, no stale shared-memory
+# segment; after Ctrl-C, what the swarm had is written and marked incomplete. (A lost leader is
+# restarted: dds_kill_leader; so is a lost monitor with its checkpoint: dds_kill_monitor.)
 # usage (inside scripts/netns-run, which gives this test a private /dev/shm):
 #   stop_cleanly.sh BIN_DIR SOURCE_DIR DOMAIN
 source "$(dirname "$0")/lib.sh"
@@ -22,7 +23,10 @@ run_and_stop() {
   case $how in
     int) kill -INT $run ;;
     leader) pkill -9 -f "flockmap-leader --scenario $out/" ;;
-    monitor) pkill -9 -f "flockmap-monitor --scenario $out/" ;;
+    monitor)  # with nothing to take up: paused, its checkpoint removed, killed
+      pkill -STOP -f "flockmap-monitor --scenario $out/"
+      rm -f "$out/checkpoint.json"
+      pkill -9 -f "flockmap-monitor --scenario $out/" ;;
   esac
   local rc=0
   timeout 30 tail --pid=$run -f /dev/null || rc=124
@@ -35,7 +39,10 @@ run_and_stop() {
   check "$name: no flockmap process is left" bash -c "! pgrep -f 'flockmap-(agent|leader|monitor) --scenario $out/' >/dev/null"
   check "$name: no stale shared-memory segment is left ($(ls /dev/shm | wc -l) files in /dev/shm)" \
     bash -c "[[ -z \$(ls /dev/shm) ]]"
-  if [[ $how != monitor ]]; then
+  if [[ $how == monitor ]]; then
+    check "$name: it says the monitor was lost" grep -q "the monitor was lost" "$work/$name.out"
+    check "$name: and did not restart it" bash -c "! grep -q 'restarting it' '$work/$name.out'"
+  else
     # What the swarm had is kept: the map and the metrics, marked incomplete, and the pictures.
     check "$name: map.csv of what it had" test -s "$out/map.csv"
     check "$name: metrics.json says incomplete" \

@@ -1,6 +1,8 @@
 #include "flockmap/core/fusion.hpp"
 
+#include <cassert>
 #include <limits>
+#include <utility>
 
 namespace flockmap::core {
 
@@ -69,6 +71,13 @@ void CentralizedFusion::add(const std::vector<Measurement>& measurements) {
     weighted_sum_[k] += m.value / m.variance;
     info_[k] += 1.0 / m.variance;
   }
+}
+
+void CentralizedFusion::restore(std::vector<double> weighted_sums,
+                                std::vector<double> information) {
+  assert(weighted_sums.size() == info_.size() && information.size() == info_.size());
+  weighted_sum_ = std::move(weighted_sums);
+  info_ = std::move(information);
 }
 
 double CentralizedFusion::estimate(CellId k) const {

@@ -26,6 +26,14 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
 /// Set by SIGINT or SIGTERM (handlers installed on first call).
 const std::atomic<bool>& stop_requested();
 
+/// For a process that takes over from a lost one of the same name (the leader or the monitor,
+/// --resume): until the lost one's lease has run out everywhere, the others still bind the name
+/// to it and refuse what we send (and what they refused would not come again). Waits until
+/// this process sees it go too (its lease runs out here as there), at most three leases, then
+/// half a lease more for the others' lease checks.
+void wait_until_gone(dds::DdsBus& bus, dds::Role role, double lease_seconds,
+                     const std::atomic<bool>& stop);
+
 /// Writes this process's DDS counters and losses as JSON to `path` (nothing if empty).
 void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats& stats,
                  dds::LoopResult result);

@@ -51,6 +51,13 @@ class CentralizedFusion {
   double estimate(CellId k) const;
   int cells() const { return static_cast<int>(info_.size()); }
 
+  /// Its whole state (sum m / V and sum 1 / V per cell), to be kept and restored exactly (a
+  /// restarted monitor resumes from it).
+  const std::vector<double>& weighted_sums() const { return weighted_sum_; }
+  const std::vector<double>& information() const { return info_; }
+  /// @pre both of size cells().
+  void restore(std::vector<double> weighted_sums, std::vector<double> information);
+
  private:
   std::vector<double> weighted_sum_;
   std::vector<double> info_;

@@ -18,6 +18,7 @@ struct Limits {
   int rounds = 0;        ///< consensus rounds 0 .. rounds-1
   core::Step steps = 0;  ///< steps 0 .. steps-1
   int track_every = 1;   ///< agents send a PoseTrack every this many steps (its longest)
+  int sense_every = 1;   ///< agents send a measurement every this many steps
 };
 
 /// Each fills `out` (every field, so an object can be reused). The generated constructors of

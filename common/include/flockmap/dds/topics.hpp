@@ -66,7 +66,10 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
     p.depth = monitor_lag(l) + 24;
     p.reader_instances = 1;
   } else if (topic == kMeasurementTopic || topic == kEstimateTopic) {
-    p.depth = 16;
+    // A restarted monitor reads again what came after its checkpoint, the step of its last
+    // published map, which the swarm is at most monitor_lag() steps ahead of.
+    const int every = std::max(1, topic == kMeasurementTopic ? l.sense_every : l.track_every);
+    p.depth = (monitor_lag(l) + 24) / every + 8;
   } else if (topic == kConfigTopic) {
     p.depth = 1;
   } else if (topic == kMapTopic) {

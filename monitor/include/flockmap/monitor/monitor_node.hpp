@@ -46,6 +46,19 @@ struct StepInput {
   std::vector<const protocol::EstimateReport*> estimates;        ///< this step's, by id
 };
 
+/// Everything a MonitorNode has accumulated, to be kept and restored exactly: a monitor
+/// restarted mid-run resumes from it (checkpoint.hpp) and ends with the same map and metrics.
+struct MonitorState {
+  std::vector<double> centralized_sums, centralized_information;
+  std::vector<core::AgentMap> agent_maps;  ///< by agent id
+  core::MapErrors errors;
+  double centralized_rmse = std::numeric_limits<double>::quiet_NaN();
+  core::Step steps = 0, connected_steps = 0, tracking_steps = 0;
+  double neighbour_sum = 0.0, tracking_sum = 0.0;
+  double tracking_max = std::numeric_limits<double>::quiet_NaN();
+  bool tracking_started = false;
+};
+
 /// The monitor's logic: the global map by the rule of section 11, the centralised baseline
 /// from every measurement, the tracking error, connectivity, and the per-step series.
 class MonitorNode {
@@ -60,6 +73,11 @@ class MonitorNode {
   const std::vector<double>& truth() const { return truth_; }
   const core::Grid& grid() const { return grid_; }
   RunSummary summary() const;
+
+  MonitorState state() const;
+  /// Takes up where state() was taken. @pre its vectors are sized for this grid and every
+  /// cell id is in range (checkpoint.cpp checks both before).
+  void restore(const MonitorState& s);
 
  private:
   const core::Grid& grid_;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "flockmap/monitor/monitor_node.hpp"
@@ -26,11 +28,21 @@ class MonitorRunner {
   MonitorRunner(MonitorNode& node, protocol::Bus& bus, const protocol::Schedule& schedule,
                 std::vector<StepSink*> sinks);
 
+  /// Takes up a run at step `next` with the membership changes adopted before (a restarted
+  /// monitor, from its checkpoint). @pre no step was run yet.
+  void resume(core::Step next, const std::vector<protocol::ViewChange>& history,
+              std::uint64_t late);
+
+  /// Replaces the sinks (one may need the runner itself, as a checkpoint does).
+  void set_sinks(std::vector<StepSink*> sinks) { sinks_ = std::move(sinks); }
+
   bool poll();
   bool finished() const { return step_ >= schedule_.steps; }
   core::Step step() const { return step_; }
   const SeriesRow& last_row() const { return last_row_; }
   const protocol::Membership& membership() const { return membership_; }
+  /// Changes learned late, by this runner and the ones it resumed from.
+  std::uint64_t late() const { return late_before_ + membership_.late(); }
   /// Agents whose samples the last poll() was waiting for (empty: the leader's state).
   const std::vector<core::AgentId>& waiting_for() const { return waiting_for_; }
 
@@ -45,6 +57,7 @@ class MonitorRunner {
   SeriesRow last_row_;
   std::vector<core::AgentId> waiting_for_;
   protocol::Membership membership_;
+  std::uint64_t late_before_ = 0;
 };
 
 }  // namespace flockmap::monitor

@@ -25,6 +25,19 @@ class ResultsWriter final : public StepSink {
   /// naming the path if it cannot.
   ResultsWriter(std::filesystem::path dir, const scenario::Scenario& scenario);
 
+  /// Where a run's per-step files stood at a step (after flush()).
+  struct Offsets {
+    std::uintmax_t trajectories = 0, series = 0;
+  };
+  /// Takes up the per-step files of `dir` where they stood at `at` (they are cut back to it:
+  /// rows written after it are written again), for a monitor that resumes a run. Throws
+  /// std::runtime_error naming the file if it is missing or shorter.
+  ResultsWriter(std::filesystem::path dir, Offsets at);
+
+  /// Writes out what the per-step files buffer; returns where they stand. Throws if a write
+  /// failed.
+  Offsets flush();
+
   void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& leader,
                const SeriesRow& row) override;
 
@@ -39,11 +52,13 @@ class ResultsWriter final : public StepSink {
 
  private:
   std::ofstream open(const std::string& name);
+  std::ofstream reopen(const std::string& name, std::uintmax_t size);
 
   std::filesystem::path dir_;
   std::ofstream trajectories_;
   std::ofstream series_;
   std::string buffer_;
+  Offsets written_;  ///< bytes in each per-step file (tellp() is not defined in append mode)
 };
 
 /// The metrics every run reports (the keys of the foundation issue), from the summary.
