@@ -64,7 +64,7 @@ void wait_until_gone(dds::DdsBus& bus, dds::Role role, double lease_seconds,
                        std::chrono::duration<double>(3.0 * lease_seconds + 1.0);
   while (!stop && std::chrono::steady_clock::now() < gone_by) {
     {
-      auto held = bus.lock();
+      bus.receive();
       if (bus.gone(role)) break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -75,7 +75,7 @@ void wait_until_gone(dds::DdsBus& bus, dds::Role role, double lease_seconds,
 void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats& stats,
                  dds::LoopResult result) {
   if (path.empty()) return;
-  auto held = bus.lock();
+  bus.receive();
   nlohmann::json j;
   j["participant"] = dds::participant_name(bus.role(), bus.id());
   j["result"] = dds::describe(result);

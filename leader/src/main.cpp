@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
       std::vector<core::AgentId> informed;
       while (!stop && std::chrono::steady_clock::now() < deadline) {
         {
-          auto held = bus.lock();
+          bus.receive();
           bool all = true;
           informed.clear();
           for (core::AgentId a = 0; a < s.agents.count; ++a) {
@@ -97,8 +97,6 @@ int main(int argc, char** argv) {
       runner.resume(from, informed);
     }
     flockmap::dds::LoopStats stats;
-    flockmap::dds::LoopOptions loop = c.loop;
-    loop.needs_monitor = false;  // it paces the swarm by the monitor, but goes on without it
     std::vector<core::AgentId> informed;
     auto log_informed = [&] {
       if (runner.informed() == informed) return;
@@ -108,7 +106,7 @@ int main(int argc, char** argv) {
       spdlog::info("step {}: informed agents {}", runner.step() - 1, ids);
     };
     const auto result =
-        flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats, log_informed);
+        flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats, log_informed);
     app::write_stats(stats_file, bus, stats, result);
     return app::exit_status(result, "flockmap-leader", stats);
   });

@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
     }
     m["wall_seconds"] = checkpointer.wall_seconds();
     m["monitor_resumed_at"] = checkpointer.resumed_at();
-    auto held = bus.lock();
+    bus.receive();
     // Losses and joins as the swarm agreed on them (the monitor's own failure detector may
     // never have fired: it stops waiting for an agent once the leave is agreed).
     std::map<core::AgentId, std::string> reasons;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include <spdlog/spdlog.h>
 
@@ -123,6 +124,46 @@ struct Sender {
 }  // namespace detail
 using detail::Sender;
 
+namespace {
+
+/// What a listener thread hands to the owner's thread (see DdsBus::enqueue): a sample that it
+/// converted and checked on its own (from_wire), to be applied once the sender is known;
+/// `apply` returns "" or why the sample was refused. `agent` is who the sample says it is
+/// from (-1: not an agent's), used only to decide whether to wake the owner.
+using Apply = std::function<std::string(const Sender&)>;
+struct Delivery {
+  Apply apply;
+  core::AgentId agent = -1;
+};
+template <class Wire>
+using Convert = std::function<Delivery(const Wire&)>;
+
+core::AgentId claimed(const std::vector<protocol::Pose>& track) {
+  return track.empty() ? -1 : track.front().agent;
+}
+template <class Msg>
+auto claimed(const Msg& m) -> decltype(m.agent) {
+  return m.agent;
+}
+core::AgentId claimed(const protocol::LeaderCommand& /*m*/) { return -1; }
+core::AgentId claimed(const protocol::LeaderState& /*m*/) { return -1; }
+
+// A sample of message type Msg: from_wire on the listener's thread, then `then(m, sender)` on
+// the owner's.
+template <class Msg, class Wire, class Then>
+Convert<Wire> checked(const Limits& limits, Then then) {
+  return [limits, then](const Wire& w) -> Delivery {
+    Msg m;
+    std::string why = from_wire(w, limits, m);
+    if (!why.empty()) return {[why](const Sender&) { return why; }, -1};
+    const core::AgentId agent = claimed(m);
+    return {[then, m = std::move(m)](const Sender& sender) mutable { return then(m, sender); },
+            agent};
+  };
+}
+
+}  // namespace
+
 class DdsBus::Impl {
  public:
   Impl(DdsBus& bus, const DdsOptions& options);
@@ -131,7 +172,6 @@ class DdsBus::Impl {
   template <class Wire>
   void write(const std::string& topic, const Wire& w);
   void count_bytes(const std::string& topic, std::size_t bytes) {
-    std::lock_guard<std::mutex> held(bus_.mutex_);
     bus_.counters_.at(topic).bytes_sent += bytes;
   }
   // Converts and writes, through one wire object per type and thread (see to_wire()).
@@ -144,92 +184,99 @@ class DdsBus::Impl {
     write(topic, w);
   }
 
-  // Typed reader: takes every sample, checks it, hands the valid ones to `accept` (which
-  // returns "" or why it refused) with the bus mutex held.
+  // Typed reader: takes every sample and converts it on the DDS thread, and hands it to the
+  // owner's thread (the bus's inbox), which applies it knowing who sent it.
   template <class Wire>
   class Reader final : public fdds::DataReaderListener {
    public:
-    Reader(Impl& impl, std::string topic,
-           std::function<std::string(const Wire&, const Sender&)> accept)
-        : impl_(impl),
-          topic_(std::move(topic)),
-          counters_(impl.bus_.counters_.at(topic_)),
-          accept_(std::move(accept)) {}
+    Reader(Impl& impl, std::string topic, Convert<Wire> convert)
+        : impl_(impl), topic_(std::move(topic)), convert_(std::move(convert)) {}
     void on_data_available(fdds::DataReader* reader) override {
       // One object per type and thread, reused: see to_wire().
       static thread_local Wire w;
       fdds::SampleInfo info;
       while (reader->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
-        std::lock_guard<std::mutex> held(impl_.bus_.mutex_);
-        const auto& prefix = info.sample_identity.writer_guid().guidPrefix;
+        const auto prefix = info.sample_identity.writer_guid().guidPrefix;
         if (prefix == impl_.own_prefix_) continue;  // already in the mailbox (see post())
-        const Sender& sender = impl_.sender_of(prefix);
-        ++counters_.received;
-        const std::string why = accept_(w, sender);
-        if (!why.empty()) {
-          impl_.bus_.note_rejected(topic_, why);  // changes nothing a runner waits for
-        } else {
-          impl_.bus_.on_accepted(sender.agent);
-        }
+        Delivery d = convert_(w);
+        impl_.bus_.enqueue(
+            [&impl = impl_, topic = &topic_, prefix, apply = std::move(d.apply)] {
+              impl.deliver(*topic, prefix, apply);
+            },
+            d.agent);
       }
     }
 
    private:
     Impl& impl_;
-    std::string topic_;
-    TopicCounters& counters_;  // a std::map node: stays where it is
-    std::function<std::string(const Wire&, const Sender&)> accept_;
+    const std::string topic_;
+    Convert<Wire> convert_;
   };
+
+  // On the owner's thread: a sample from the participant of `prefix`.
+  void deliver(const std::string& topic, const frtps::GuidPrefix_t& prefix, const Apply& apply) {
+    const Sender& sender = sender_of(prefix);
+    ++bus_.counters_.at(topic).received;
+    const std::string why = apply(sender);
+    if (!why.empty()) {
+      bus_.note_rejected(topic, why);  // changes nothing a runner waits for
+    } else {
+      bus_.on_accepted(sender.agent);
+    }
+  }
 
   class ParticipantListener final : public fdds::DomainParticipantListener {
    public:
     explicit ParticipantListener(Impl& impl) : impl_(impl) {}
     void on_participant_discovery(fdds::DomainParticipant* /*p*/,
                                   frtps::ParticipantDiscoveryInfo&& info) override {
-      std::lock_guard<std::mutex> held(impl_.bus_.mutex_);
-      const std::string name = info.info.m_participantName.to_string();
-      const auto prefix = info.info.m_guid.guidPrefix;
-      using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
-      if (info.status == S::DISCOVERED_PARTICIPANT) {
-        // First come, first bound: a second participant using a taken name is not heard
-        // while the first lives; it takes the name if the first goes (a restarted process
-        // comes back before the lease of the one it replaces runs out).
-        if (impl_.prefix_of_name_.emplace(name, prefix).second) {
-          impl_.sender_of_prefix_[prefix] = Sender{name, agent_of(name)};
-        } else if (impl_.prefix_of_name_.at(name) != prefix) {
-          impl_.claimant_of_name_[name] = prefix;
-        }
-        impl_.bus_.on_participant(name, true);
-      } else if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT) {
-        const auto it = impl_.prefix_of_name_.find(name);
-        if (it != impl_.prefix_of_name_.end() && it->second == prefix) {
-          impl_.bus_.on_participant_left(name, info.status == S::DROPPED_PARTICIPANT);
-          // The name is free again: a restarted leader takes it (names prove nothing anyway;
-          // identity by certificate is for --secure).
-          impl_.prefix_of_name_.erase(it);
-          impl_.sender_of_prefix_.erase(prefix);
-          const auto next = impl_.claimant_of_name_.find(name);
-          if (next != impl_.claimant_of_name_.end()) {
-            impl_.prefix_of_name_[name] = next->second;
-            impl_.sender_of_prefix_[next->second] = Sender{name, agent_of(name)};
-            impl_.claimant_of_name_.erase(next);
-            impl_.bus_.on_participant(name, true);
-          }
-        } else {
-          const auto c = impl_.claimant_of_name_.find(name);
-          if (c != impl_.claimant_of_name_.end() && c->second == prefix) {
-            impl_.claimant_of_name_.erase(c);
-          }
-        }
-      }
-      ++impl_.bus_.events_;
-      impl_.bus_.changed_.notify_all();
+      impl_.bus_.enqueue([&impl = impl_, name = info.info.m_participantName.to_string(),
+                          prefix = info.info.m_guid.guidPrefix,
+                          status = info.status] { impl.on_participant(name, prefix, status); },
+                         -1);
     }
 
    private:
     Impl& impl_;
   };
+
+  // On the owner's thread: a participant discovered, or gone.
+  void on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
+                      frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status) {
+    using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    if (status == S::DISCOVERED_PARTICIPANT) {
+      // First come, first bound: a second participant using a taken name is not heard
+      // while the first lives; it takes the name if the first goes (a restarted process
+      // comes back before the lease of the one it replaces runs out).
+      if (prefix_of_name_.emplace(name, prefix).second) {
+        sender_of_prefix_[prefix] = Sender{name, agent_of(name)};
+      } else if (prefix_of_name_.at(name) != prefix) {
+        claimant_of_name_[name] = prefix;
+      }
+      bus_.on_participant(name, true);
+    } else if (status == S::REMOVED_PARTICIPANT || status == S::DROPPED_PARTICIPANT) {
+      const auto it = prefix_of_name_.find(name);
+      if (it != prefix_of_name_.end() && it->second == prefix) {
+        bus_.on_participant_left(name, status == S::DROPPED_PARTICIPANT);
+        // The name is free again: a restarted leader takes it (names prove nothing anyway;
+        // identity by certificate is for --secure).
+        prefix_of_name_.erase(it);
+        sender_of_prefix_.erase(prefix);
+        const auto next = claimant_of_name_.find(name);
+        if (next != claimant_of_name_.end()) {
+          prefix_of_name_[name] = next->second;
+          sender_of_prefix_[next->second] = Sender{name, agent_of(name)};
+          claimant_of_name_.erase(next);
+          bus_.on_participant(name, true);
+        }
+      } else {
+        const auto c = claimant_of_name_.find(name);
+        if (c != claimant_of_name_.end() && c->second == prefix) claimant_of_name_.erase(c);
+      }
+    }
+    ++bus_.events_;
+  }
 
   const Sender& sender_of(const frtps::GuidPrefix_t& prefix) const {
     static const Sender unknown;
@@ -241,7 +288,7 @@ class DdsBus::Impl {
   fdds::Topic* topic(const std::string& name);
   template <class Wire>
   void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
-                  std::function<std::string(const Wire&, const Sender&)> accept);
+                  Convert<Wire> convert);
   void add_writer(const std::string& topic_name);
 
   DdsBus& bus_;
@@ -329,8 +376,8 @@ void DdsBus::Impl::add_writer(const std::string& topic_name) {
 
 template <class Wire>
 void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescription* description,
-                              std::function<std::string(const Wire&, const Sender&)> accept) {
-  auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(accept));
+                              Convert<Wire> convert) {
+  auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(convert));
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
   const fdds::DataReaderQos qos = reader_qos(plan);
   fdds::DataReader* r = subscriber_->create_datareader(description, qos, listener.get(),
@@ -411,8 +458,7 @@ void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
 
 DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Limits& limits)
     : role_(role), id_(id), limits_(limits) {
-  // Every counter exists before the first reader does: a reader's listener may run (on a DDS
-  // thread) while later readers are still being created, and must never see the map change.
+  // Every counter exists before the first reader does (deliver() looks them up).
   for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
                         kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic,
                         kConfigTopic}) {
@@ -429,6 +475,11 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
     return mailbox_.put(std::forward<decltype(m)>(m)) ? std::string()
                                                       : std::string("duplicate sample");
   };
+  // An agent's sample, kept only from that agent's participant.
+  auto agents_own = [this, from_agent, put](auto&& m, const Sender& sender) {
+    if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+    return put(std::move(m));
+  };
 
   // A pose of agent a at step s came (alone or in a track): its progress, how far it got.
   auto heard_pose = [this](core::AgentId a, core::Step s) {
@@ -440,13 +491,12 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   auto pose_reader = [&]() {
     io.add_reader<wire::Pose>(
         kPoseTopic, io.topics_.at(kPoseTopic),
-        [this, from_agent, heard_pose, put](const wire::Pose& w, const Sender& sender) {
-          protocol::Pose m;
-          if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-          if (!from_agent(m.agent, sender)) return std::string("wrong sender");
-          heard_pose(m.agent, m.step);
-          return put(std::move(m));
-        });
+        checked<protocol::Pose, wire::Pose>(
+            limits_, [from_agent, heard_pose, put](protocol::Pose& m, const Sender& sender) {
+              if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+              heard_pose(m.agent, m.step);
+              return put(std::move(m));
+            }));
   };
 
   // Poses in tracks, a few steps at a time: what the leader and the monitor read, so that
@@ -454,16 +504,16 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   auto track_reader = [&]() {
     io.add_reader<wire::PoseTrack>(
         kTrackTopic, io.topics_.at(kTrackTopic),
-        [this, from_agent, heard_pose](const wire::PoseTrack& w, const Sender& sender) {
-          static thread_local std::vector<protocol::Pose> track;
-          if (auto why = from_wire(w, limits_, track); !why.empty()) return why;
-          const core::AgentId a = track.front().agent;
-          if (!from_agent(a, sender)) return std::string("wrong sender");
-          heard_pose(a, track.back().step);
-          int duplicates = 0;
-          for (const protocol::Pose& m : track) duplicates += mailbox_.put(m) ? 0 : 1;
-          return duplicates == 0 ? std::string() : std::string("duplicate sample");
-        });
+        checked<std::vector<protocol::Pose>, wire::PoseTrack>(
+            limits_, [this, from_agent, heard_pose](std::vector<protocol::Pose>& track,
+                                                    const Sender& sender) {
+              const core::AgentId a = track.front().agent;
+              if (!from_agent(a, sender)) return std::string("wrong sender");
+              heard_pose(a, track.back().step);
+              int duplicates = 0;
+              for (const protocol::Pose& m : track) duplicates += mailbox_.put(m) ? 0 : 1;
+              return duplicates == 0 ? std::string() : std::string("duplicate sample");
+            }));
   };
 
   // Every process of the swarm says which scenario it runs; every one but the leader checks
@@ -472,13 +522,19 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
     io.add_writer(kConfigTopic);
     io.add_reader<wire::ProcessConfig>(
         kConfigTopic, io.topics_.at(kConfigTopic),
-        [this](const wire::ProcessConfig& w, const Sender& sender) {
-          if (w.name() != sender.name) return std::string("wrong sender");
-          if (w.scenario().size() > kMaxScenarioBytes) return std::string("scenario too long");
-          if (sender.name == participant_name(Role::leader)) {
-            leader_config_.emplace(w.scenario(), w.version());
+        [this](const wire::ProcessConfig& w) -> Delivery {
+          if (w.scenario().size() > kMaxScenarioBytes) {
+            return {[](const Sender&) { return std::string("scenario too long"); }, -1};
           }
-          return std::string();
+          return {[this, name = w.name(), scenario = w.scenario(),
+                   version = w.version()](const Sender& sender) {
+                    if (name != sender.name) return std::string("wrong sender");
+                    if (sender.name == participant_name(Role::leader)) {
+                      leader_config_.emplace(scenario, version);
+                    }
+                    return std::string();
+                  },
+                  -1};
         });
   }
 
@@ -491,21 +547,15 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       pose_reader();
       io.add_reader<wire::Iterate>(
           kConsensusTopic, io.topics_.at(kConsensusTopic),
-          [this, from_agent, put](const wire::Iterate& w, const Sender& sender) {
-            protocol::Iterate m;
-            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
-            note_progress(m.agent, m.step, m.round);
-            return put(std::move(m));
-          });
+          checked<protocol::Iterate, wire::Iterate>(
+              limits_, [this, from_agent, put](protocol::Iterate& m, const Sender& sender) {
+                if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+                note_progress(m.agent, m.step, m.round);
+                return put(std::move(m));
+              }));
       io.add_reader<wire::RoleAnnouncement>(
           kRoleTopic, io.topics_.at(kRoleTopic),
-          [this, from_agent, put](const wire::RoleAnnouncement& w, const Sender& sender) {
-            protocol::RoleAnnouncement m;
-            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
-            return put(std::move(m));
-          });
+          checked<protocol::RoleAnnouncement, wire::RoleAnnouncement>(limits_, agents_own));
       // The leader's commands, filtered on the recipient before delivery: this reader never
       // holds another agent's command.
       fdds::ContentFilteredTopic* mine = io.participant_->create_contentfilteredtopic(
@@ -514,16 +564,16 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
           kRecipientFilterClass);
       if (mine == nullptr) throw std::runtime_error("could not create the leader content filter");
       io.add_reader<wire::LeaderCommand>(
-          kLeaderTopic, mine, [this, put](const wire::LeaderCommand& w, const Sender& sender) {
-            protocol::LeaderCommand m;
-            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!accept_sender(kLeaderTopic, sender.name, participant_name(Role::leader))) {
-              return std::string("wrong sender");
-            }
-            if (m.recipient != id_)
-              return std::string("addressed to agent ") + std::to_string(m.recipient);
-            return put(std::move(m));
-          });
+          kLeaderTopic, mine,
+          checked<protocol::LeaderCommand, wire::LeaderCommand>(
+              limits_, [this, put](protocol::LeaderCommand& m, const Sender& sender) {
+                if (!accept_sender(kLeaderTopic, sender.name, participant_name(Role::leader))) {
+                  return std::string("wrong sender");
+                }
+                if (m.recipient != id_)
+                  return std::string("addressed to agent ") + std::to_string(m.recipient);
+                return put(std::move(m));
+              }));
       break;
     }
     case Role::leader:
@@ -532,14 +582,19 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       track_reader();
       // The monitor's progress, to pace the swarm (see LeaderRunner::set_gate).
       io.add_reader<wire::GlobalMap>(
-          kMapTopic, io.topics_.at(kMapTopic),
-          [this](const wire::GlobalMap& w, const Sender& sender) {
-            if (!accept_sender(kMapTopic, sender.name, participant_name(Role::monitor))) {
-              return std::string("wrong sender");
-            }
-            if (w.step() < 0 || w.step() >= limits_.steps) return std::string("step out of range");
-            monitor_step_ = std::max(monitor_step_, static_cast<core::Step>(w.step()));
-            return std::string();
+          kMapTopic, io.topics_.at(kMapTopic), [this](const wire::GlobalMap& w) -> Delivery {
+            const core::Step step = w.step();
+            return {[this, step](const Sender& sender) {
+                      if (!accept_sender(kMapTopic, sender.name, participant_name(Role::monitor))) {
+                        return std::string("wrong sender");
+                      }
+                      if (step < 0 || step >= limits_.steps) {
+                        return std::string("step out of range");
+                      }
+                      monitor_step_ = std::max(monitor_step_, step);
+                      return std::string();
+                    },
+                    -1};
           });
       break;
     case Role::monitor:
@@ -548,30 +603,20 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       track_reader();
       io.add_reader<wire::LeaderState>(
           kLeaderStateTopic, io.topics_.at(kLeaderStateTopic),
-          [this, put](const wire::LeaderState& w, const Sender& sender) {
-            protocol::LeaderState m;
-            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!accept_sender(kLeaderStateTopic, sender.name, participant_name(Role::leader))) {
-              return std::string("wrong sender");
-            }
-            return put(std::move(m));
-          });
+          checked<protocol::LeaderState, wire::LeaderState>(
+              limits_, [this, put](protocol::LeaderState& m, const Sender& sender) {
+                if (!accept_sender(kLeaderStateTopic, sender.name,
+                                   participant_name(Role::leader))) {
+                  return std::string("wrong sender");
+                }
+                return put(std::move(m));
+              }));
       io.add_reader<wire::MeasurementReport>(
           kMeasurementTopic, io.topics_.at(kMeasurementTopic),
-          [this, from_agent, put](const wire::MeasurementReport& w, const Sender& sender) {
-            protocol::MeasurementReport m;
-            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
-            return put(std::move(m));
-          });
+          checked<protocol::MeasurementReport, wire::MeasurementReport>(limits_, agents_own));
       io.add_reader<wire::EstimateReport>(
           kEstimateTopic, io.topics_.at(kEstimateTopic),
-          [this, from_agent, put](const wire::EstimateReport& w, const Sender& sender) {
-            protocol::EstimateReport m;
-            if (auto why = from_wire(w, limits_, m); !why.empty()) return why;
-            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
-            return put(std::move(m));
-          });
+          checked<protocol::EstimateReport, wire::EstimateReport>(limits_, agents_own));
       break;
   }
 }
@@ -621,6 +666,7 @@ void DdsBus::on_participant_left(const std::string& name, bool dropped) {
 }
 
 void DdsBus::await(const std::vector<core::AgentId>& agents) {
+  std::lock_guard<std::mutex> held(inbox_mutex_);
   awaited_.assign(static_cast<std::size_t>(limits_.agents), 0);
   awaited_count_ = 0;
   for (core::AgentId a : agents) {
@@ -630,22 +676,40 @@ void DdsBus::await(const std::vector<core::AgentId>& agents) {
   }
 }
 
+void DdsBus::enqueue(std::function<void()> delivery, core::AgentId agent) {
+  {
+    std::lock_guard<std::mutex> held(inbox_mutex_);
+    inbox_.push_back(std::move(delivery));
+    // While the owner waits for samples of particular agents, only the last of them can
+    // unblock it: one wake-up per round instead of one per sample. Anything else (a sample of
+    // the leader or the monitor, a peer seen or gone) always wakes it, as does everything
+    // when it waits for no agent. (`agent` is what the sample claims: a wrong claim costs a
+    // wake-up or delays one by a tick, never a sample.)
+    if (awaited_count_ > 0 && agent >= 0 && agent < limits_.agents) {
+      auto& flag = awaited_[static_cast<std::size_t>(agent)];
+      if (flag == 0) return;
+      flag = 0;
+      if (--awaited_count_ > 0) return;
+    }
+  }
+  arrived_.notify_all();
+}
+
+void DdsBus::receive() {
+  {
+    std::lock_guard<std::mutex> held(inbox_mutex_);
+    taking_.swap(inbox_);
+  }
+  for (auto& deliver : taking_) deliver();
+  taking_.clear();
+}
+
 void DdsBus::on_accepted(core::AgentId sender) {
   if (sender >= 0 && lost_.erase(sender) > 0) {
     ++returns_;
     spdlog::info("{} answers again", participant_name(Role::agent, sender));
   }
-  // While the runner waits for samples of particular agents, only the last of them can
-  // unblock it: one wake-up per round instead of one per sample. A sample of anyone else (the
-  // leader, the monitor) always wakes it, as does everything when it waits for no agent.
-  if (awaited_count_ > 0 && sender >= 0 && sender < limits_.agents) {
-    auto& flag = awaited_[static_cast<std::size_t>(sender)];
-    if (flag == 0) return;
-    flag = 0;
-    if (--awaited_count_ > 0) return;
-  }
   ++events_;
-  changed_.notify_all();
 }
 
 void DdsBus::note_progress(core::AgentId a, core::Step step, int round) {
@@ -674,7 +738,6 @@ void DdsBus::declare_lost(core::AgentId a, const std::string& reason) {
     spdlog::warn("{}: {}", participant_name(Role::agent, a), reason);
     losses_.emplace_back(a, reason);
     ++events_;
-    changed_.notify_all();
   }
 }
 
@@ -695,22 +758,33 @@ int DdsBus::agents_seen() const {
   return n;
 }
 
-void DdsBus::wait(std::unique_lock<std::mutex>& held, std::chrono::milliseconds timeout,
-                  std::uint64_t seen) {
-  changed_.wait_for(held, timeout, [this, seen] { return woken_ || events_ != seen; });
-  woken_ = false;
+void DdsBus::wait(std::chrono::milliseconds timeout, std::uint64_t seen) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    receive();
+    if (events_ != seen) return;
+    std::unique_lock<std::mutex> held(inbox_mutex_);
+    arrived_.wait_until(held, deadline, [this] { return woken_ || !inbox_.empty(); });
+    const bool woken = std::exchange(woken_, false);
+    if (woken || inbox_.empty()) {  // woken, or timed out
+      held.unlock();
+      receive();
+      return;
+    }
+  }
 }
 
 void DdsBus::wake() {
-  std::lock_guard<std::mutex> held(mutex_);
-  woken_ = true;
-  changed_.notify_all();
+  {
+    std::lock_guard<std::mutex> held(inbox_mutex_);
+    woken_ = true;
+  }
+  arrived_.notify_all();
 }
 
-// Publishing happens with the bus mutex held (from the runner). The sample goes into this
-// process's own mailbox at once (it reads its own poses, iterates and roles) and into the
-// outbox; flush() writes the outbox to DDS with the mutex released, because Fast DDS may
-// deliver to a reader of the same process synchronously, from inside write().
+// Publishing happens from the runner. The sample goes into this process's own mailbox at once
+// (it reads its own poses, iterates and roles) and into the outbox; flush() writes the outbox
+// to DDS after the poll.
 template <class Msg>
 void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
   ++counters_.at(topic).sent;
@@ -771,14 +845,8 @@ void DdsBus::publish_config(const std::string& scenario_yaml) {
 
 void DdsBus::flush() {
   std::vector<std::function<void()>> out;
-  bool renew = false;
-  {
-    std::lock_guard<std::mutex> held(mutex_);
-    out.swap(outbox_);
-    renew = renew_;
-    renew_ = false;
-  }
-  if (renew) impl_->renew_endpoints();  // without the mutex: listeners take it
+  out.swap(outbox_);
+  if (std::exchange(renew_, false)) impl_->renew_endpoints();
   for (auto& write : out) write();
 }
 

@@ -34,10 +34,16 @@ struct TopicCounters {
 };
 
 /// The lock-step protocol over Fast DDS: one participant per process, one topic per message
-/// type (README's topic table), everything received taken at once into a Mailbox keyed by
-/// (step, round, agent), so nothing depends on arrival order. Thread safety: DDS threads
-/// insert under the bus mutex; the owner holds lock() while it polls its runner and releases
-/// it in wait().
+/// type (README's topic table), everything received taken into a Mailbox keyed by (step,
+/// round, agent), so nothing depends on arrival order.
+///
+/// Threads: Fast DDS calls its listeners on its own threads. They only take each sample,
+/// convert and check it (from_wire), and put it in an inbox (a queue under a mutex held for
+/// a push); every participant event goes there too, in the order it came. Everything else
+/// (the mailbox, who sent what, who is suspected, the counters) belongs to the thread that
+/// owns the bus, which takes the inbox in with receive() or wait() (the role of a WaitSet):
+/// no lock is held while it polls its runner, and no DDS thread ever waits for it. Every
+/// member function but wake() is for the owner's thread only.
 class DdsBus final : public protocol::Bus {
  public:
   /// @pre limits.agents > 0. Creates the participant, topics, readers and writers this role
@@ -57,7 +63,7 @@ class DdsBus final : public protocol::Bus {
   void publish_map(const wire::GlobalMap& m);
   /// Announces this process's resolved scenario (flockmap/config, transient-local).
   void publish_config(const std::string& scenario_yaml);
-  /// The leader's announced scenario and protocol version, once it has come. @pre lock() held.
+  /// The leader's announced scenario and protocol version, once it has come.
   const std::string* leader_scenario() const { return leader_config_ ? &leader_config_->first : nullptr; }
   std::uint32_t leader_version() const { return leader_config_ ? leader_config_->second : 0; }
 
@@ -73,52 +79,48 @@ class DdsBus final : public protocol::Bus {
   /// Lost (lease expired, left early, or timed out) and not heard from since.
   bool suspected(core::AgentId a) override;
   void release_before(core::Step step) override;
-  /// Renews every reader and writer at the next flush(). @pre lock() held.
+  /// Renews every reader and writer at the next flush().
   void renew() override;
 
-  /// Writes what was published since the last flush. Call it without holding lock(), after
-  /// every poll of the runner.
+  /// Writes what was published since the last flush, after every poll of the runner.
   void flush();
 
-  /// The bus mutex: hold it while polling a runner.
-  std::unique_lock<std::mutex> lock() { return std::unique_lock<std::mutex>(mutex_); }
+  /// Takes in everything received since the last call (samples, peers seen or gone).
+  void receive();
   /// Counts everything that can unblock a runner (samples accepted, peers seen or lost).
-  /// @pre lock() held.
   std::uint64_t events() const { return events_; }
-  /// Releases `held` until events() differs from `seen` (something arrived or changed since
-  /// the caller looked), wake() is called, or `timeout` passes.
-  void wait(std::unique_lock<std::mutex>& held, std::chrono::milliseconds timeout,
-            std::uint64_t seen);
+  /// Takes in what arrives until events() differs from `seen` (something arrived or changed
+  /// since the caller looked), wake() is called, or `timeout` passes.
+  void wait(std::chrono::milliseconds timeout, std::uint64_t seen);
   /// Tells the bus that the runner cannot progress until each of `agents` has sent something
-  /// (its waiting_for() after a poll that did not progress): samples of those agents then
-  /// count as events only when the last of them has come. Empty: every accepted sample
-  /// counts. Whatever else can unblock a runner (a sample of the leader or the monitor, a peer
-  /// seen or lost, wake()) always counts. @pre lock() held, since the poll.
+  /// (its waiting_for() after a poll that did not progress): wait() then wakes for samples of
+  /// those agents only when the last of them has come. Empty: every sample wakes it.
+  /// Whatever else can unblock a runner (a sample of the leader or the monitor, a peer seen
+  /// or lost, wake()) always does.
   void await(const std::vector<core::AgentId>& agents);
-  /// Wakes a wait() (for instance from a signal-watching thread).
+  /// Wakes a wait(); from any thread (for instance a signal-watching one).
   void wake();
 
   /// Of `among`, the agents furthest behind: whose latest sample (pose step, consensus round)
   /// is the oldest. When a lock-step swarm stalls, everyone waits on someone; the ones that
-  /// stopped sending first are the cause, the others are waiting too. @pre lock() held.
+  /// stopped sending first are the cause, the others are waiting too.
   std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
 
-  /// Suspects agent `a` (a timeout decided it) until it is heard from again. @pre lock() held.
+  /// Suspects agent `a` (a timeout decided it) until it is heard from again.
   void declare_lost(core::AgentId a, const std::string& reason);
   /// Every loss so far with the reason, in the order noticed (an agent that answered again and
-  /// was lost again is listed twice). @pre lock() held.
+  /// was lost again is listed twice).
   const std::vector<std::pair<core::AgentId, std::string>>& losses() const { return losses_; }
-  /// Agents that answered again after a loss (count of such returns). @pre lock() held.
+  /// Agents that answered again after a loss (count of such returns).
   std::uint64_t returns() const { return returns_; }
   /// Whether the participant of this role has been seen, and whether it has gone since (and
   /// not come back).
   bool seen(Role r, core::AgentId id = 0) const;
   bool gone(Role r, core::AgentId id = 0) const;
-  /// Agents whose participants have been discovered. @pre lock() held.
+  /// Agents whose participants have been discovered.
   int agents_seen() const;
 
   /// The latest step of the monitor's published map (-1: none yet). Leader only.
-  /// @pre lock() held.
   core::Step monitor_step() const { return monitor_step_; }
 
   const std::map<std::string, TopicCounters>& counters() const { return counters_; }
@@ -130,7 +132,11 @@ class DdsBus final : public protocol::Bus {
   class Impl;
   friend class Impl;
 
-  // Called by Impl's listeners with the mutex held.
+  /// From a DDS thread: `delivery` runs on the owner's thread at its next receive().
+  /// `agent`: whom it claims to come from (-1: no agent), for await().
+  void enqueue(std::function<void()> delivery, core::AgentId agent);
+
+  // Called by Impl on the owner's thread.
   void on_participant(const std::string& name, bool alive);
   void on_participant_left(const std::string& name, bool dropped);
   bool accept_sender(const std::string& topic, const std::string& sender,
@@ -145,12 +151,16 @@ class DdsBus final : public protocol::Bus {
   Role role_;
   core::AgentId id_;
   Limits limits_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
+  // The inbox: all that DDS threads touch.
+  std::mutex inbox_mutex_;
+  std::condition_variable arrived_;
+  std::vector<std::function<void()>> inbox_;
   bool woken_ = false;
-  std::uint64_t events_ = 0;
   std::vector<char> awaited_;  ///< per agent: its next sample is awaited (see await())
   int awaited_count_ = 0;
+  // The owner's thread only, from here on.
+  std::vector<std::function<void()>> taking_;  ///< the inbox being taken in
+  std::uint64_t events_ = 0;
   core::Step monitor_step_ = -1;
   protocol::Mailbox mailbox_;
   std::set<core::AgentId> lost_;  ///< suspected now

@@ -21,7 +21,9 @@ struct LoopOptions {
   /// with 50 processes a round can take 100 ms, and a killed peer is noticed sooner, by its
   /// participant lease (DdsOptions::lease_seconds).
   double peer_timeout_seconds = 30.0;
-  /// Whether this endpoint cannot go on without the leader / the monitor.
+  /// Whether this endpoint cannot go on without the leader; whether it waits for the monitor
+  /// to appear before step 0 (the leader does: it paces the swarm by the monitor's map). No
+  /// one stops when the monitor goes: a restarted one takes up the run.
   bool needs_leader = true;
   bool needs_monitor = true;
   /// This agent joins a running swarm: it waits for nobody at start-up.
@@ -46,8 +48,8 @@ struct LoopStats {
 
 /// Runs `runner` (AgentRunner, LeaderRunner or MonitorRunner) to the end over `bus`: waits
 /// for the swarm to appear, then polls, flushes and waits in turn. Every wait is bounded.
-/// `stop` ends it early (interrupted). `after_poll` (may be empty) runs with the bus lock held
-/// after every poll that progressed.
+/// `stop` ends it early (interrupted). `after_poll` (may be empty) runs after every poll that
+/// progressed.
 template <class Runner>
 LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptions& o,
                         const std::atomic<bool>& stop, LoopStats& stats,
@@ -59,13 +61,10 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     // Start-up: everyone this endpoint needs is discovered (samples sent before a reader
     // matched still arrive: every topic is transient-local).
     if (!o.scenario_yaml.empty()) {
-      {
-        auto held = bus.lock();
-        bus.publish_config(o.scenario_yaml);
-      }
+      bus.publish_config(o.scenario_yaml);
       bus.flush();
     }
-    auto held = bus.lock();
+    bus.receive();
     const auto deadline = clock::now() + std::chrono::duration<double>(o.startup_seconds);
     bool config_checked = o.scenario_yaml.empty() || bus.role() == Role::leader;
     while (!stop) {
@@ -100,7 +99,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
         }
         break;
       }
-      bus.wait(held, tick, bus.events());
+      bus.wait(tick, bus.events());
     }
   }
   auto last_progress = clock::now();
@@ -113,12 +112,9 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     bool done = false;
     std::uint64_t seen_events = 0;
     {
-      auto held = bus.lock();
+      bus.receive();
       seen_events = bus.events();
       if (stop) return LoopResult::interrupted;
-      if (o.needs_monitor && bus.role() != Role::monitor && bus.gone(Role::monitor)) {
-        return LoopResult::monitor_lost;
-      }
       progressed = runner.poll();
       if (progressed && after_poll) after_poll();
       done = runner.finished();
@@ -187,8 +183,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       ambiguous = 0;
       continue;
     }
-    auto held = bus.lock();
-    bus.wait(held, tick, seen_events);  // returns at once if something came since the poll
+    bus.wait(tick, seen_events);  // returns at once if something came since the poll
   }
 }
 
