@@ -10,5 +10,5 @@ target_link_libraries(flockmap_agent_node PUBLIC flockmap::core flockmap::protoc
 add_library(flockmap::agent_node ALIAS flockmap_agent_node)
 
 add_executable(flockmap-agent src/main.cpp)
-target_link_libraries(flockmap-agent PRIVATE flockmap::agent_node flockmap::process flockmap::warnings)
+target_link_libraries(flockmap-agent PRIVATE flockmap::agent_node flockmap::runtime flockmap::warnings)
 install(TARGETS flockmap-agent RUNTIME DESTINATION bin)

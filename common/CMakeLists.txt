@@ -48,9 +48,23 @@ add_library(flockmap::protocol ALIAS flockmap_protocol)
 add_library(flockmap_dds
   src/dds/convert.cpp
   src/dds/dds_bus.cpp
+  src/dds/name_binding.cpp
   src/dds/participant.cpp
+  src/dds/peers.cpp
   src/dds/recipient_filter.cpp
 )
 target_include_directories(flockmap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(flockmap_dds PUBLIC flockmap::protocol flockmap::scenario flockmap::wire fastrtps spdlog::spdlog PRIVATE flockmap::warnings)
 add_library(flockmap::dds ALIAS flockmap_dds)
+
+# What the three swarm processes and the `flockmap` command share, below them all: command-line
+# options and exit statuses, the process set-up (context, logging, signals, stats).
+add_library(flockmap_runtime
+  src/runtime/options.cpp
+  src/runtime/process.cpp
+)
+target_include_directories(flockmap_runtime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(flockmap_runtime
+  PUBLIC flockmap::scenario flockmap::dds CLI11::CLI11 spdlog::spdlog
+  PRIVATE nlohmann_json::nlohmann_json flockmap::warnings)
+add_library(flockmap::runtime ALIAS flockmap_runtime)

@@ -7,5 +7,5 @@ target_link_libraries(flockmap_leader_node PUBLIC flockmap::core flockmap::proto
 add_library(flockmap::leader_node ALIAS flockmap_leader_node)
 
 add_executable(flockmap-leader src/main.cpp)
-target_link_libraries(flockmap-leader PRIVATE flockmap::leader_node flockmap::process flockmap::scenario flockmap::warnings)
+target_link_libraries(flockmap-leader PRIVATE flockmap::leader_node flockmap::runtime flockmap::scenario flockmap::warnings)
 install(TARGETS flockmap-leader RUNTIME DESTINATION bin)

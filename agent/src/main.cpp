@@ -8,7 +8,7 @@
 
 #include "flockmap/agent/agent_runner.hpp"
 #include "flockmap/agent/factory.hpp"
-#include "flockmap/app/process.hpp"
+#include "flockmap/runtime/process.hpp"
 #include "flockmap/scenario/schedule.hpp"
 
 int main(int argc, char** argv) {
@@ -16,10 +16,10 @@ int main(int argc, char** argv) {
   CLI::App app{"flockmap-agent: one sensor of a flockmap swarm", "flockmap-agent"};
   int id = -1;
   app.add_option("--id", id, "this agent's id, 0 .. agents-1")->required();
-  app::ScenarioOptions so;
-  app::add_scenario_options(app, so);
-  app::DdsCliOptions dso;
-  app::add_dds_options(app, dso);
+  runtime::ScenarioOptions so;
+  runtime::add_scenario_options(app, so);
+  runtime::DdsCliOptions dso;
+  runtime::add_dds_options(app, dso);
   bool join = false;
   app.add_flag("--join", join,
                "join a running swarm: admitted at a step the swarm agrees on (an id from "
@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
   std::string stats_file;
   app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
 
-  return app::run_main(app, argc, argv, [&]() -> int {
-    app::init_logging(flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
-    const app::ProcessContext c = app::make_context(so, dso);
+  return runtime::run_main(app, argc, argv, [&]() -> int {
+    runtime::init_logging(flockmap::dds::participant_name(flockmap::dds::Role::agent, id));
+    const runtime::ProcessContext c = runtime::make_context(so, dso);
     const auto& s = c.scenario;
     const protocol::Schedule schedule = scenario::make_schedule(s);
     if (id < 0 || id >= schedule.capacity) {
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
                                         std::to_string(s.agents.count) +
                                         ": such an agent can only --join a running swarm");
     }
-    const auto& stop = app::stop_requested();
+    const auto& stop = runtime::stop_requested();
     const core::Grid grid = s.make_grid();
     auto truth = std::make_shared<const std::vector<double>>(grid.sample(*s.make_field()));
     core::Vec2 start = agent::start_position(s, id);
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
     };
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats,
                                                     log_membership);
-    app::write_stats(stats_file, bus, stats, result);
-    return app::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id), stats);
+    runtime::write_stats(stats_file, bus, stats, result);
+    return runtime::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id), stats);
   });
 }

@@ -11,13 +11,15 @@
 #include <fmt/format.h>
 
 #include "flockmap/app/command.hpp"
-#include "flockmap/app/options.hpp"
+#include "flockmap/runtime/options.hpp"
 #include "flockmap/plot/compare_figure.hpp"
 #include "flockmap/plot/plot_results.hpp"
 #include "flockmap/plot/results_data.hpp"
 #include "flockmap/sim/swarm.hpp"
 
 namespace flockmap::app {
+
+using namespace flockmap::runtime;  // options, exit statuses, process set-up
 
 namespace {
 

@@ -7,11 +7,13 @@
 #include <fmt/format.h>
 
 #include "flockmap/app/command.hpp"
-#include "flockmap/app/options.hpp"
+#include "flockmap/runtime/options.hpp"
 #include "flockmap/plot/plot_results.hpp"
 #include "flockmap/plot/results_error.hpp"
 
 namespace flockmap::app {
+
+using namespace flockmap::runtime;  // options, exit statuses, process set-up
 
 namespace {
 struct PlotOptions {

@@ -31,14 +31,16 @@
 #include <nlohmann/json.hpp>
 
 #include "flockmap/app/command.hpp"
-#include "flockmap/app/options.hpp"
-#include "flockmap/app/process.hpp"
+#include "flockmap/runtime/options.hpp"
+#include "flockmap/runtime/process.hpp"
 #include "flockmap/monitor/live_view.hpp"
 #include "flockmap/plot/plot_results.hpp"
 
 namespace fs = std::filesystem;
 
 namespace flockmap::app {
+
+using namespace flockmap::runtime;  // options, exit statuses, process set-up
 
 namespace {
 

@@ -11,11 +11,13 @@
 #include <unistd.h>
 
 #include "flockmap/app/command.hpp"
-#include "flockmap/app/options.hpp"
+#include "flockmap/runtime/options.hpp"
 #include "flockmap/plot/plot_results.hpp"
 #include "flockmap/sim/swarm.hpp"
 
 namespace flockmap::app {
+
+using namespace flockmap::runtime;  // options, exit statuses, process set-up
 
 namespace {
 

@@ -2,10 +2,11 @@
 #include <vector>
 
 #include "flockmap/app/command.hpp"
-#include "flockmap/app/options.hpp"
+#include "flockmap/runtime/options.hpp"
 
 int main(int argc, char** argv) {
   using namespace flockmap::app;
+  using namespace flockmap::runtime;
   CLI::App app{"flockmap: map a scalar field with a swarm of mobile sensors", "flockmap"};
   app.require_subcommand(1);
   const std::vector<Action> actions = {add_sim_command(app), add_run_command(app),

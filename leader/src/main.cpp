@@ -6,7 +6,7 @@
 #include <thread>
 #include <vector>
 
-#include "flockmap/app/process.hpp"
+#include "flockmap/runtime/process.hpp"
 #include "flockmap/dds/topics.hpp"
 #include "flockmap/leader/leader_runner.hpp"
 #include "flockmap/scenario/schedule.hpp"
@@ -14,10 +14,10 @@
 int main(int argc, char** argv) {
   using namespace flockmap;
   CLI::App app{"flockmap-leader: the virtual leader of a flockmap swarm", "flockmap-leader"};
-  app::ScenarioOptions so;
-  app::add_scenario_options(app, so);
-  app::DdsCliOptions dso;
-  app::add_dds_options(app, dso);
+  runtime::ScenarioOptions so;
+  runtime::add_scenario_options(app, so);
+  runtime::DdsCliOptions dso;
+  runtime::add_dds_options(app, dso);
   bool resume = false;
   app.add_flag("--resume", resume,
                "take over a running swarm whose leader was lost: from the step after the "
@@ -25,11 +25,11 @@ int main(int argc, char** argv) {
   std::string stats_file;
   app.add_option("--stats", stats_file, "write this process's DDS counters (JSON) here at the end");
 
-  return app::run_main(app, argc, argv, [&]() -> int {
-    app::init_logging("flockmap-leader");
-    const app::ProcessContext c = app::make_context(so, dso);
+  return runtime::run_main(app, argc, argv, [&]() -> int {
+    runtime::init_logging("flockmap-leader");
+    const runtime::ProcessContext c = runtime::make_context(so, dso);
     const auto& s = c.scenario;
-    const auto& stop = app::stop_requested();
+    const auto& stop = runtime::stop_requested();
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::leader, 0, c.limits);
     const protocol::Schedule schedule = scenario::make_schedule(s);
     // It sees the agents' poses in tracks (up to track_every steps late): its commands go
@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
              std::chrono::duration<double>(c.loop.peer_timeout_seconds);
     });
     if (resume) {
-      app::wait_until_gone(bus, flockmap::dds::Role::leader, c.dds.lease_seconds, stop);
+      runtime::wait_until_gone(bus, flockmap::dds::Role::leader, c.dds.lease_seconds, stop);
       // Wait (bounded) for the monitor's map and every agent's latest pose (pose tracks are
       // transient-local), then take over where the monitor needs the leader's states from.
       const auto deadline = std::chrono::steady_clock::now() +
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
       if (from < 0) {
         spdlog::error("--resume: the swarm's state did not come within {} s",
                       c.loop.startup_seconds);
-        return app::kExitIncomplete;
+        return runtime::kExitIncomplete;
       }
       std::string ids;
       for (core::AgentId a : informed) ids += (ids.empty() ? "" : ",") + std::to_string(a);
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
     };
     const auto result =
         flockmap::dds::run_endpoint(runner, bus, s.agents.count, c.loop, stop, stats, log_informed);
-    app::write_stats(stats_file, bus, stats, result);
-    return app::exit_status(result, "flockmap-leader", stats);
+    runtime::write_stats(stats_file, bus, stats, result);
+    return runtime::exit_status(result, "flockmap-leader", stats);
   });
 }

@@ -8,7 +8,7 @@
 #include <memory>
 #include <set>
 
-#include "flockmap/app/process.hpp"
+#include "flockmap/runtime/process.hpp"
 #include "flockmap/dds/topics.hpp"
 #include "flockmap/monitor/checkpoint.hpp"
 #include "flockmap/monitor/journal.hpp"
@@ -58,10 +58,10 @@ class MapPublisher final : public monitor::StepSink {
 
 int main(int argc, char** argv) {
   CLI::App app{"flockmap-monitor: the global map of a flockmap swarm", "flockmap-monitor"};
-  app::ScenarioOptions so;
-  app::add_scenario_options(app, so);
-  app::DdsCliOptions dso;
-  app::add_dds_options(app, dso);
+  runtime::ScenarioOptions so;
+  runtime::add_scenario_options(app, so);
+  runtime::DdsCliOptions dso;
+  runtime::add_dds_options(app, dso);
   std::string out;
   app.add_option("--out", out, "results folder (default: results/NAME-run-TIMESTAMP)");
   bool resume = false;
@@ -81,16 +81,16 @@ int main(int argc, char** argv) {
           },
           "ADDR:PORT"));
 
-  return app::run_main(app, argc, argv, [&]() -> int {
-    app::init_logging("flockmap-monitor");
+  return runtime::run_main(app, argc, argv, [&]() -> int {
+    runtime::init_logging("flockmap-monitor");
     if (resume && out.empty()) {
       throw scenario::ScenarioError("command line", "--resume",
                                     "needs --out: the results folder of the run to take up");
     }
-    const app::ProcessContext c = app::make_context(so, dso);
+    const runtime::ProcessContext c = runtime::make_context(so, dso);
     const auto& s = c.scenario;
-    const std::string dir = resume ? out : app::prepare_out_dir(out, s, "run");
-    const auto& stop = app::stop_requested();
+    const std::string dir = resume ? out : runtime::prepare_out_dir(out, s, "run");
+    const auto& stop = runtime::stop_requested();
     const protocol::Schedule schedule = scenario::make_schedule(s);
     const core::Grid grid = s.make_grid();
     monitor::MonitorNode node(grid, grid.sample(*s.make_field()), s.agents.comm_range);
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
     if (resume) {
       // The lost monitor's name stays bound to it until its lease runs out (the leader would
       // refuse our maps until then): wait until we see it go too, then half a lease more.
-      app::wait_until_gone(bus, flockmap::dds::Role::monitor, c.dds.lease_seconds, stop);
+      runtime::wait_until_gone(bus, flockmap::dds::Role::monitor, c.dds.lease_seconds, stop);
       runner.resume(resumed.step + 1, resumed.membership, resumed.late);
       spdlog::info("resuming at step {} from the checkpoint in {}", resumed.step + 1, dir);
     }
@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
     writer.close();
     if (result == flockmap::dds::LoopResult::refused || runner.step() == 0) {
       // It never took part, or nothing was mapped: there is nothing to write.
-      return app::exit_status(result, "flockmap-monitor", stats);
+      return runtime::exit_status(result, "flockmap-monitor", stats);
     }
     // Whatever happened, what the swarm had mapped is written; a run that did not reach its
     // last step says so (status, incomplete_reason, steps_completed).
@@ -214,11 +214,11 @@ int main(int argc, char** argv) {
     m["dds_profile"] = c.dds.profile;
     m["dds_domain"] = c.dds.domain;
     writer.write_metrics(m);
-    if (!complete) return app::exit_status(result, "flockmap-monitor");
+    if (!complete) return runtime::exit_status(result, "flockmap-monitor");
     std::error_code ignored;  // the run is complete: nothing to resume
     std::filesystem::remove(std::filesystem::path(dir) / "checkpoint.json", ignored);
     std::printf("done dir=%s\n", dir.c_str());
     std::fflush(stdout);
-    return app::kExitOk;
+    return runtime::kExitOk;
   });
 }

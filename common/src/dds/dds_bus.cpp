@@ -26,6 +26,7 @@
 #include "flockmap/dds/topics.hpp"
 #include "flockmapPubSubTypes.h"
 #include "flockmapTypeObject.h"
+#include "name_binding.hpp"
 #include "recipient_filter.hpp"
 
 namespace flockmap::dds {
@@ -115,13 +116,6 @@ fdds::DataReaderQos reader_qos(const QosPlan& plan) {
 
 // ---------------------------------------------------------------------------------------------
 
-namespace detail {
-/// Who wrote a sample: the participant's name and, for an agent, its id (else -1).
-struct Sender {
-  std::string name;
-  core::AgentId agent = -1;
-};
-}  // namespace detail
 using detail::Sender;
 
 namespace {
@@ -246,42 +240,18 @@ class DdsBus::Impl {
                       frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status) {
     using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
     if (status == S::DISCOVERED_PARTICIPANT) {
-      // First come, first bound: a second participant using a taken name is not heard
-      // while the first lives; it takes the name if the first goes (a restarted process
-      // comes back before the lease of the one it replaces runs out).
-      if (prefix_of_name_.emplace(name, prefix).second) {
-        sender_of_prefix_[prefix] = Sender{name, agent_of(name)};
-      } else if (prefix_of_name_.at(name) != prefix) {
-        claimant_of_name_[name] = prefix;
-      }
+      names_.discovered(name, prefix, agent_of(name));
       bus_.on_participant(name, true);
     } else if (status == S::REMOVED_PARTICIPANT || status == S::DROPPED_PARTICIPANT) {
-      const auto it = prefix_of_name_.find(name);
-      if (it != prefix_of_name_.end() && it->second == prefix) {
-        bus_.on_participant_left(name, status == S::DROPPED_PARTICIPANT);
-        // The name is free again: a restarted leader takes it (names prove nothing anyway;
-        // identity by certificate is for --secure).
-        prefix_of_name_.erase(it);
-        sender_of_prefix_.erase(prefix);
-        const auto next = claimant_of_name_.find(name);
-        if (next != claimant_of_name_.end()) {
-          prefix_of_name_[name] = next->second;
-          sender_of_prefix_[next->second] = Sender{name, agent_of(name)};
-          claimant_of_name_.erase(next);
-          bus_.on_participant(name, true);
-        }
-      } else {
-        const auto c = claimant_of_name_.find(name);
-        if (c != claimant_of_name_.end() && c->second == prefix) claimant_of_name_.erase(c);
-      }
+      const auto left = names_.left(name, prefix, agent_of(name));
+      if (left.bound) bus_.on_participant_left(name, status == S::DROPPED_PARTICIPANT);
+      if (left.taken_over) bus_.on_participant(name, true);
     }
     ++bus_.events_;
   }
 
   const Sender& sender_of(const frtps::GuidPrefix_t& prefix) const {
-    static const Sender unknown;
-    const auto it = sender_of_prefix_.find(prefix);
-    return it == sender_of_prefix_.end() ? unknown : it->second;
+    return names_.sender_of(prefix);
   }
 
   template <class PubSub>
@@ -313,9 +283,7 @@ class DdsBus::Impl {
   /// reliable state its peers have forgotten (they dropped it and matched it again; it did
   /// not): measured here, its samples then stopped reaching some of them for good.
   void renew_endpoints();
-  std::map<frtps::GuidPrefix_t, Sender> sender_of_prefix_;
-  std::map<std::string, frtps::GuidPrefix_t> prefix_of_name_;
-  std::map<std::string, frtps::GuidPrefix_t> claimant_of_name_;  ///< waits for the name
+  detail::NameBinding names_;
   std::string own_name_;
   frtps::GuidPrefix_t own_prefix_;
 };
@@ -457,7 +425,10 @@ void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
 // ---------------------------------------------------------------------------------------------
 
 DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Limits& limits)
-    : role_(role), id_(id), limits_(limits) {
+    : role_(role),
+      id_(id),
+      limits_(limits),
+      peers_(role == Role::agent ? id : -1, limits.agents, limits.steps) {
   // Every counter exists before the first reader does (deliver() looks them up).
   for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
                         kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic,
@@ -481,12 +452,8 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
     return put(std::move(m));
   };
 
-  // A pose of agent a at step s came (alone or in a track): its progress, how far it got.
-  auto heard_pose = [this](core::AgentId a, core::Step s) {
-    auto& last = last_pose_step_[a];
-    last = std::max(last, s);
-    note_progress(a, s, -1);
-  };
+  // A pose of agent a at step s came (alone or in a track): how far it got.
+  auto heard_pose = [this](core::AgentId a, core::Step s) { peers_.progressed(a, s, -1); };
 
   auto pose_reader = [&]() {
     io.add_reader<wire::Pose>(
@@ -550,7 +517,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
           checked<protocol::Iterate, wire::Iterate>(
               limits_, [this, from_agent, put](protocol::Iterate& m, const Sender& sender) {
                 if (!from_agent(m.agent, sender)) return std::string("wrong sender");
-                note_progress(m.agent, m.step, m.round);
+                peers_.progressed(m.agent, m.step, m.round);
                 return put(std::move(m));
               }));
       io.add_reader<wire::RoleAnnouncement>(
@@ -640,29 +607,11 @@ void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
 }
 
 void DdsBus::on_participant(const std::string& name, bool /*alive*/) {
-  seen_names_.insert(name);
-  gone_names_.erase(name);  // it came back (a paused process resumed, a link healed)
-  const core::AgentId a = agent_of(name);
-  if (a >= 0 && lost_.erase(a) > 0) {
-    ++returns_;
-    spdlog::info("{} answers again", name);
-  }
+  peers_.participant_seen(name, agent_of(name));
 }
 
 void DdsBus::on_participant_left(const std::string& name, bool dropped) {
-  gone_names_.insert(name);
-  const core::AgentId a = agent_of(name);
-  if (a < 0 || a >= limits_.agents || (role_ == Role::agent && a == id_)) return;
-  // An agent that sent its last step and left in good order is done, not lost (it waited
-  // for its samples to be acknowledged before leaving). One that stopped answering (its
-  // lease ran out: killed, crashed, cut off) or left early is lost.
-  const auto last = last_pose_step_.find(a);
-  const bool finished = last != last_pose_step_.end() && last->second >= limits_.steps - 1;
-  if (dropped) {
-    declare_lost(a, "its DDS participant stopped answering (lease expired)");
-  } else if (!finished) {
-    declare_lost(a, "its DDS participant left before the end of the run");
-  }
+  peers_.participant_left(name, agent_of(name), dropped);
 }
 
 void DdsBus::await(const std::vector<core::AgentId>& agents) {
@@ -705,58 +654,20 @@ void DdsBus::receive() {
 }
 
 void DdsBus::on_accepted(core::AgentId sender) {
-  if (sender >= 0 && lost_.erase(sender) > 0) {
-    ++returns_;
-    spdlog::info("{} answers again", participant_name(Role::agent, sender));
-  }
+  if (sender >= 0) peers_.heard(sender);
   ++events_;
 }
 
-void DdsBus::note_progress(core::AgentId a, core::Step step, int round) {
-  auto& p = progress_[a];
-  p = std::max(p, std::make_pair(step, round));
-}
-
 std::vector<core::AgentId> DdsBus::laggards(const std::vector<core::AgentId>& among) const {
-  const std::pair<core::Step, int> never{-1, -2};
-  auto of = [&](core::AgentId a) {
-    const auto it = progress_.find(a);
-    return it == progress_.end() ? never : it->second;
-  };
-  std::vector<core::AgentId> out;
-  if (among.empty()) return out;
-  auto oldest = of(among.front());
-  for (core::AgentId a : among) oldest = std::min(oldest, of(a));
-  for (core::AgentId a : among) {
-    if (of(a) == oldest) out.push_back(a);
-  }
-  return out;
+  return peers_.laggards(among);
 }
 
 void DdsBus::declare_lost(core::AgentId a, const std::string& reason) {
-  if (lost_.insert(a).second) {
-    spdlog::warn("{}: {}", participant_name(Role::agent, a), reason);
-    losses_.emplace_back(a, reason);
-    ++events_;
-  }
+  if (peers_.suspect(a, reason)) ++events_;
 }
 
-bool DdsBus::seen(Role r, core::AgentId id) const {
-  return seen_names_.count(participant_name(r, id)) > 0;
-}
-
-bool DdsBus::gone(Role r, core::AgentId id) const {
-  return gone_names_.count(participant_name(r, id)) > 0;
-}
-
-int DdsBus::agents_seen() const {
-  int n = 0;
-  for (const auto& name : seen_names_) {
-    const core::AgentId a = agent_of(name);
-    n += (a >= 0 && a < limits_.agents) ? 1 : 0;
-  }
-  return n;
-}
+bool DdsBus::seen(Role r, core::AgentId id) const { return peers_.seen(participant_name(r, id)); }
+bool DdsBus::gone(Role r, core::AgentId id) const { return peers_.gone(participant_name(r, id)); }
 
 void DdsBus::wait(std::chrono::milliseconds timeout, std::uint64_t seen) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -868,7 +779,7 @@ const protocol::EstimateReport* DdsBus::estimate(core::AgentId a, core::Step s) 
   return mailbox_.estimate(a, s);
 }
 
-bool DdsBus::suspected(core::AgentId a) { return lost_.count(a) > 0; }
+bool DdsBus::suspected(core::AgentId a) { return peers_.suspected(a); }
 
 const protocol::Pose* DdsBus::latest_pose(core::AgentId a) { return mailbox_.latest_pose(a); }
 const protocol::RoleAnnouncement* DdsBus::join_request(core::AgentId a) {

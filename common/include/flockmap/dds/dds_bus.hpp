@@ -14,6 +14,7 @@
 
 #include "flockmap/dds/convert.hpp"
 #include "flockmap/dds/participant.hpp"
+#include "flockmap/dds/peers.hpp"
 #include "flockmap/protocol/bus.hpp"
 #include "flockmap/protocol/mailbox.hpp"
 
@@ -110,15 +111,17 @@ class DdsBus final : public protocol::Bus {
   void declare_lost(core::AgentId a, const std::string& reason);
   /// Every loss so far with the reason, in the order noticed (an agent that answered again and
   /// was lost again is listed twice).
-  const std::vector<std::pair<core::AgentId, std::string>>& losses() const { return losses_; }
+  const std::vector<std::pair<core::AgentId, std::string>>& losses() const {
+    return peers_.losses();
+  }
   /// Agents that answered again after a loss (count of such returns).
-  std::uint64_t returns() const { return returns_; }
+  std::uint64_t returns() const { return peers_.returns(); }
   /// Whether the participant of this role has been seen, and whether it has gone since (and
   /// not come back).
   bool seen(Role r, core::AgentId id = 0) const;
   bool gone(Role r, core::AgentId id = 0) const;
   /// Agents whose participants have been discovered.
-  int agents_seen() const;
+  int agents_seen() const { return peers_.agents_seen(); }
 
   /// The latest step of the monitor's published map (-1: none yet). Leader only.
   core::Step monitor_step() const { return monitor_step_; }
@@ -142,7 +145,6 @@ class DdsBus final : public protocol::Bus {
   bool accept_sender(const std::string& topic, const std::string& sender,
                      const std::string& expected);
   void note_rejected(const std::string& topic, const std::string& why);
-  void note_progress(core::AgentId a, core::Step step, int round);
   /// A sample from `sender` (an agent id, or -1 for another participant) was accepted.
   void on_accepted(core::AgentId sender);
   template <class Msg>
@@ -151,6 +153,7 @@ class DdsBus final : public protocol::Bus {
   Role role_;
   core::AgentId id_;
   Limits limits_;
+  PeerTracker peers_;  ///< the failure detector
   // The inbox: all that DDS threads touch.
   std::mutex inbox_mutex_;
   std::condition_variable arrived_;
@@ -163,16 +166,8 @@ class DdsBus final : public protocol::Bus {
   std::uint64_t events_ = 0;
   core::Step monitor_step_ = -1;
   protocol::Mailbox mailbox_;
-  std::set<core::AgentId> lost_;  ///< suspected now
-  std::uint64_t returns_ = 0;
   bool renew_ = false;
   std::optional<std::pair<std::string, std::uint32_t>> leader_config_;
-  std::map<core::AgentId, core::Step> last_pose_step_;
-  /// Latest (step, round) heard from each agent: a pose counts as round -1 of its step.
-  std::map<core::AgentId, std::pair<core::Step, int>> progress_;
-  std::vector<std::pair<core::AgentId, std::string>> losses_;
-  std::set<std::string> seen_names_;
-  std::set<std::string> gone_names_;
   std::map<std::string, TopicCounters> counters_;
   std::map<std::string, std::uint64_t> reject_reasons_logged_;
   std::vector<std::function<void()>> outbox_;

@@ -9,7 +9,7 @@
 #include "flockmap/dds/participant.hpp"
 #include "flockmap/scenario/scenario.hpp"
 
-namespace flockmap::app {
+namespace flockmap::runtime {
 
 /// Exit statuses of every flockmap binary (SYSTEM.md).
 inline constexpr int kExitOk = 0;          ///< the map was built (losses, if any, reported)
@@ -66,4 +66,4 @@ std::string prepare_out_dir(const std::string& out, const scenario::Scenario& s,
 /// command-line or scenario error 2 (message on stderr, prefixed with the program name).
 int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& body);
 
-}  // namespace flockmap::app
+}  // namespace flockmap::runtime

@@ -3,11 +3,11 @@
 #include <atomic>
 #include <string>
 
-#include "flockmap/app/options.hpp"
+#include "flockmap/runtime/options.hpp"
 #include "flockmap/dds/endpoint_loop.hpp"
 #include "flockmap/scenario/scenario.hpp"
 
-namespace flockmap::app {
+namespace flockmap::runtime {
 
 /// What every swarm process (agent, leader, monitor) derives from its command line.
 struct ProcessContext {
@@ -43,4 +43,4 @@ int exit_status(dds::LoopResult r, const std::string& who);
 /// The same, with the reason a process refused to start (bad input: exit 2).
 int exit_status(dds::LoopResult r, const std::string& who, const dds::LoopStats& stats);
 
-}  // namespace flockmap::app
+}  // namespace flockmap::runtime

@@ -1,4 +1,4 @@
-#include "flockmap/app/process.hpp"
+#include "flockmap/runtime/process.hpp"
 
 #include <sys/resource.h>
 
@@ -15,7 +15,7 @@
 
 #include "flockmap/scenario/schedule.hpp"
 
-namespace flockmap::app {
+namespace flockmap::runtime {
 
 namespace {
 std::atomic<bool> g_stop{false};
@@ -119,4 +119,4 @@ int exit_status(dds::LoopResult r, const std::string& who) {
   return kExitIncomplete;
 }
 
-}  // namespace flockmap::app
+}  // namespace flockmap::runtime

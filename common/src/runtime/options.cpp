@@ -1,4 +1,4 @@
-#include "flockmap/app/options.hpp"
+#include "flockmap/runtime/options.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -8,7 +8,7 @@
 #include <iostream>
 #include <system_error>
 
-namespace flockmap::app {
+namespace flockmap::runtime {
 
 void add_scenario_options(CLI::App& app, ScenarioOptions& o, bool with_overrides) {
   app.add_option("--scenario", o.scenario,
@@ -158,4 +158,4 @@ int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& b
   }
 }
 
-}  // namespace flockmap::app
+}  // namespace flockmap::runtime

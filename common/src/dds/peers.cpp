@@ -1,0 +1,69 @@
+#include "flockmap/dds/peers.hpp"
+
+#include <algorithm>
+
+#include <spdlog/spdlog.h>
+
+namespace flockmap::dds {
+
+void PeerTracker::participant_seen(const std::string& name, core::AgentId agent) {
+  if (seen_.insert(name).second && agent >= 0 && agent < agents_) ++agents_seen_;
+  gone_.erase(name);  // it came back (a paused process resumed, a link healed)
+  if (agent >= 0) heard(agent);
+}
+
+void PeerTracker::participant_left(const std::string& name, core::AgentId agent, bool dropped) {
+  gone_.insert(name);
+  if (agent < 0 || agent >= agents_ || agent == self_) return;
+  // An agent that sent its last step and left in good order is done, not lost (it waited
+  // for its samples to be acknowledged before leaving). One that stopped answering (its
+  // lease ran out: killed, crashed, cut off) or left early is lost.
+  const auto last = last_pose_step_.find(agent);
+  const bool finished = last != last_pose_step_.end() && last->second >= steps_ - 1;
+  if (dropped) {
+    suspect(agent, "its DDS participant stopped answering (lease expired)");
+  } else if (!finished) {
+    suspect(agent, "its DDS participant left before the end of the run");
+  }
+}
+
+void PeerTracker::heard(core::AgentId a) {
+  if (suspected_.erase(a) > 0) {
+    ++returns_;
+    spdlog::info("flockmap-agent-{} answers again", a);
+  }
+}
+
+void PeerTracker::progressed(core::AgentId a, core::Step step, int round) {
+  if (round < 0) {
+    auto& last = last_pose_step_[a];
+    last = std::max(last, step);
+  }
+  auto& p = progress_[a];
+  p = std::max(p, std::make_pair(step, round));
+}
+
+bool PeerTracker::suspect(core::AgentId a, const std::string& reason) {
+  if (!suspected_.insert(a).second) return false;
+  spdlog::warn("flockmap-agent-{}: {}", a, reason);
+  losses_.emplace_back(a, reason);
+  return true;
+}
+
+std::vector<core::AgentId> PeerTracker::laggards(const std::vector<core::AgentId>& among) const {
+  const std::pair<core::Step, int> never{-1, -2};
+  auto of = [&](core::AgentId a) {
+    const auto it = progress_.find(a);
+    return it == progress_.end() ? never : it->second;
+  };
+  std::vector<core::AgentId> out;
+  if (among.empty()) return out;
+  auto oldest = of(among.front());
+  for (core::AgentId a : among) oldest = std::min(oldest, of(a));
+  for (core::AgentId a : among) {
+    if (of(a) == oldest) out.push_back(a);
+  }
+  return out;
+}
+
+}  // namespace flockmap::dds
