@@ -171,3 +171,24 @@ TEST_CASE("malformed membership fields are refused with the reason",
   CHECK(dds::from_wire(wi, limits(), back).find("neighbour list of 1 for degree 2") !=
         std::string::npos);
 }
+
+TEST_CASE("a participant's user data carries its protocol version and scenario hash",
+          "[dds][user_data]") {
+  const std::uint64_t h = dds::scenario_hash("name: paper\n");
+  CHECK(h != dds::scenario_hash("name: paper2\n"));
+  const std::string text = dds::participant_user_data(3, h);
+  CHECK(text.rfind("flockmap protocol=3 scenario=", 0) == 0);
+  std::uint32_t protocol = 0;
+  std::uint64_t hash = 0;
+  REQUIRE(dds::parse_participant_user_data({text.begin(), text.end()}, protocol, hash));
+  CHECK(protocol == 3);
+  CHECK(hash == h);
+  auto reads = [&](const std::string& s) {
+    return dds::parse_participant_user_data({s.begin(), s.end()}, protocol, hash);
+  };
+  CHECK_FALSE(reads(""));                                       // a tool announces nothing
+  CHECK_FALSE(reads("flockmap protocol=3"));                    // cut short
+  CHECK_FALSE(reads(text + " extra"));                          // more than the form
+  CHECK_FALSE(reads("someone protocol=3 scenario=0123456789abcdef"));
+  CHECK_FALSE(reads(std::string(200, 'x')));
+}

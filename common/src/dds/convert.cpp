@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -362,6 +363,35 @@ std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<pro
     p.changes = changes;
   }
   return "";
+}
+
+std::uint64_t scenario_hash(const std::string& scenario_yaml) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char c : scenario_yaml) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+std::string participant_user_data(std::uint32_t protocol, std::uint64_t hash) {
+  char text[64];
+  std::snprintf(text, sizeof text, "flockmap protocol=%u scenario=%016llx",
+                static_cast<unsigned>(protocol), static_cast<unsigned long long>(hash));
+  return text;
+}
+
+bool parse_participant_user_data(const std::vector<std::uint8_t>& data, std::uint32_t& protocol,
+                                 std::uint64_t& hash) {
+  const std::string text(data.begin(), data.end());
+  unsigned p = 0;
+  unsigned long long h = 0;
+  int used = 0;
+  if (text.size() > 64 ||
+      std::sscanf(text.c_str(), "flockmap protocol=%u scenario=%16llx%n", &p, &h, &used) != 2 ||
+      static_cast<std::size_t>(used) != text.size()) {
+    return false;
+  }
+  protocol = p;
+  hash = h;
+  return true;
 }
 
 }  // namespace flockmap::dds

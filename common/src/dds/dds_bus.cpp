@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <chrono>
+#include <set>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -225,10 +226,12 @@ class DdsBus::Impl {
     explicit ParticipantListener(Impl& impl) : impl_(impl) {}
     void on_participant_discovery(fdds::DomainParticipant* /*p*/,
                                   frtps::ParticipantDiscoveryInfo&& info) override {
-      impl_.bus_.enqueue([&impl = impl_, name = info.info.m_participantName.to_string(),
-                          prefix = info.info.m_guid.guidPrefix,
-                          status = info.status] { impl.on_participant(name, prefix, status); },
-                         -1);
+      std::vector<std::uint8_t> user_data(info.info.m_userData.begin(), info.info.m_userData.end());
+      impl_.bus_.enqueue(
+          [&impl = impl_, name = info.info.m_participantName.to_string(),
+           prefix = info.info.m_guid.guidPrefix, status = info.status,
+           user_data = std::move(user_data)] { impl.on_participant(name, prefix, status, user_data); },
+          -1);
     }
 
    private:
@@ -237,9 +240,23 @@ class DdsBus::Impl {
 
   // On the owner's thread: a participant discovered, or gone.
   void on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
-                      frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status) {
+                      frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status,
+                      const std::vector<std::uint8_t>& user_data) {
     using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
     if (status == S::DISCOVERED_PARTICIPANT) {
+      // A flockmap process of another protocol version is never heard: its samples would
+      // not mean what ours do. (One that announces nothing, a tool, is judged by its samples.)
+      std::uint32_t protocol = 0;
+      std::uint64_t hash = 0;
+      if (parse_participant_user_data(user_data, protocol, hash) &&
+          protocol != wire::PROTOCOL_VERSION) {
+        if (other_versions_.insert(name).second) {
+          spdlog::error("{} speaks protocol version {}, this process version {}: everything it "
+                        "sends is refused",
+                        name, protocol, wire::PROTOCOL_VERSION);
+        }
+        return;
+      }
       names_.discovered(name, prefix, agent_of(name));
       bus_.on_participant(name, true);
     } else if (status == S::REMOVED_PARTICIPANT || status == S::DROPPED_PARTICIPANT) {
@@ -284,6 +301,7 @@ class DdsBus::Impl {
   /// not): measured here, its samples then stopped reaching some of them for good.
   void renew_endpoints();
   detail::NameBinding names_;
+  std::set<std::string> other_versions_;  ///< participants refused for their protocol version
   std::string own_name_;
   frtps::GuidPrefix_t own_prefix_;
 };
@@ -745,9 +763,7 @@ void DdsBus::publish_config(const std::string& scenario_yaml) {
   wire::ProcessConfig c;
   c.name(participant_name(role_, id_));
   c.version(wire::PROTOCOL_VERSION);
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a
-  for (const unsigned char ch : scenario_yaml) h = (h ^ ch) * 1099511628211ull;
-  c.scenario_hash(h);
+  c.scenario_hash(scenario_hash(scenario_yaml));
   c.scenario(scenario_yaml);
   if (role_ == Role::leader) leader_config_.emplace(scenario_yaml, wire::PROTOCOL_VERSION);
   ++counters_.at(kConfigTopic).sent;

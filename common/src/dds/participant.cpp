@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 
+#include <cstdio>
 #include <memory>
 #include <stdexcept>
 
@@ -11,6 +12,9 @@
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include "flockmap.h"
+#include "flockmap/dds/convert.hpp"
 
 namespace flockmap::dds {
 
@@ -140,6 +144,10 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
   }
   qos.name(name);
 
+  if (o.scenario_hash != 0) {
+    const std::string data = participant_user_data(wire::PROTOCOL_VERSION, o.scenario_hash);
+    qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(data.begin(), data.end()));
+  }
   auto* p = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain), qos, listener,
                                         fdds::StatusMask::none());
   if (p == nullptr) {

@@ -35,6 +35,7 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
   c.loop.peer_timeout_seconds = dso.peer_timeout;
   c.loop.startup_seconds = dso.startup_timeout;
   c.loop.scenario_yaml = scenario::to_yaml(c.scenario);
+  c.dds.scenario_hash = dds::scenario_hash(c.loop.scenario_yaml);
   const protocol::Schedule schedule = scenario::make_schedule(c.scenario);
   c.limits.agents = schedule.capacity;  // ids of joining agents too
   c.limits.cells = c.scenario.make_grid().size();

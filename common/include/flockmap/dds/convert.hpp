@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -82,5 +83,15 @@ std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
 std::string from_wire(const wire::EstimateReport& w, const Limits& l,
                       protocol::EstimateReport& out);
 std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<protocol::Pose>& out);
+
+/// FNV-1a of a resolved scenario's text (scenario::to_yaml): what processes compare first.
+std::uint64_t scenario_hash(const std::string& scenario_yaml);
+
+/// What a flockmap participant announces in its user data, seen in discovery before any
+/// sample: "flockmap protocol=V scenario=HHHHHHHHHHHHHHHH" (16 hex digits).
+std::string participant_user_data(std::uint32_t protocol, std::uint64_t scenario_hash);
+/// Reads it back; false if `data` is not of that form (another program, a tool).
+bool parse_participant_user_data(const std::vector<std::uint8_t>& data, std::uint32_t& protocol,
+                                 std::uint64_t& scenario_hash);
 
 }  // namespace flockmap::dds

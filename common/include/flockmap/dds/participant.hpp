@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+
 #include <string>
 #include <vector>
 
@@ -27,6 +29,9 @@ struct DdsOptions {
   std::uint32_t shm_segment_size = 0;
   /// Participant lease: a peer silent this long is dropped (kill -9 is noticed this way).
   double lease_seconds = 4.0;
+  /// This process's resolved scenario (scenario_hash(), convert.hpp), announced with the protocol version
+  /// in the participant's user data; 0: none (a tool).
+  std::uint64_t scenario_hash = 0;
 };
 
 /// Checks the options (profile name, addresses, domain range); returns "" or the reason.
