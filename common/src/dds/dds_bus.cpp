@@ -566,21 +566,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       io.add_writer(kLeaderStateTopic);
       track_reader();
       // The monitor's progress, to pace the swarm (see LeaderRunner::set_gate).
-      io.add_reader<wire::GlobalMap>(
-          kMapTopic, io.topics_.at(kMapTopic), [this](const wire::GlobalMap& w) -> Delivery {
-            const core::Step step = w.step();
-            return {[this, step](const Sender& sender) {
-                      if (!accept_sender(kMapTopic, sender.name, participant_name(Role::monitor))) {
-                        return std::string("wrong sender");
-                      }
-                      if (step < 0 || step >= limits_.steps) {
-                        return std::string("step out of range");
-                      }
-                      monitor_step_ = std::max(monitor_step_, step);
-                      return std::string();
-                    },
-                    -1};
-          });
+      add_map_reader();
       break;
     case Role::monitor:
     case Role::tool:
@@ -604,6 +590,29 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
           checked<protocol::EstimateReport, wire::EstimateReport>(limits_, agents_own));
       break;
   }
+}
+
+void DdsBus::watch_map() {
+  if (!map_read_) add_map_reader();
+}
+
+void DdsBus::add_map_reader() {
+  map_read_ = true;
+  impl_->add_reader<wire::GlobalMap>(
+          kMapTopic, impl_->topics_.at(kMapTopic), [this](const wire::GlobalMap& w) -> Delivery {
+            const core::Step step = w.step();
+            return {[this, step](const Sender& sender) {
+                      if (!accept_sender(kMapTopic, sender.name, participant_name(Role::monitor))) {
+                        return std::string("wrong sender");
+                      }
+                      if (step < 0 || step >= limits_.steps) {
+                        return std::string("step out of range");
+                      }
+                      monitor_step_ = std::max(monitor_step_, step);
+                      return std::string();
+                    },
+                    -1};
+          });
 }
 
 DdsBus::~DdsBus() { impl_.reset(); }

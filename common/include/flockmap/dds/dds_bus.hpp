@@ -123,8 +123,13 @@ class DdsBus final : public protocol::Bus {
   /// Agents whose participants have been discovered.
   int agents_seen() const { return peers_.agents_seen(); }
 
-  /// The latest step of the monitor's published map (-1: none yet). Leader only.
+  /// The latest step of the monitor's published map (-1: none yet). The leader reads the
+  /// map from the start; an agent once it has called watch_map().
   core::Step monitor_step() const { return monitor_step_; }
+  /// Whether the monitor's map of the run's last step has come.
+  bool final_map_seen() const { return monitor_step_ >= limits_.steps - 1; }
+  /// Reads the monitor's map from now on (an agent at the end of its run, see run_endpoint).
+  void watch_map();
 
   const std::map<std::string, TopicCounters>& counters() const { return counters_; }
   std::uint64_t duplicates() const { return mailbox_.duplicates(); }
@@ -149,6 +154,7 @@ class DdsBus final : public protocol::Bus {
   void on_accepted(core::AgentId sender);
   template <class Msg>
   void post(const char* topic, const Msg& m, bool self_read);
+  void add_map_reader();
 
   Role role_;
   core::AgentId id_;
@@ -165,6 +171,7 @@ class DdsBus final : public protocol::Bus {
   std::vector<std::function<void()>> taking_;  ///< the inbox being taken in
   std::uint64_t events_ = 0;
   core::Step monitor_step_ = -1;
+  bool map_read_ = false;
   protocol::Mailbox mailbox_;
   bool renew_ = false;
   std::optional<std::pair<std::string, std::uint32_t>> leader_config_;

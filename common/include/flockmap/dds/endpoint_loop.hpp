@@ -46,6 +46,28 @@ struct LoopStats {
   std::string refused;         ///< why this process refused to start (LoopResult::refused)
 };
 
+/// An agent or the leader that has finished stays until the monitor's final map is out (at
+/// most a peer timeout): its samples live only as long as its participant, and a monitor
+/// restarted near the end reads them there. Nothing a live monitor does waits on this.
+inline void keep_for_monitor(DdsBus& bus, const LoopOptions& o, const std::atomic<bool>& stop) {
+  if (bus.role() != Role::agent && bus.role() != Role::leader) return;
+  bus.watch_map();
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline = start + std::chrono::duration<double>(o.peer_timeout_seconds);
+  bool said = false;
+  while (!stop && std::chrono::steady_clock::now() < deadline) {
+    bus.receive();
+    if (bus.final_map_seen()) return;
+    if (!said && std::chrono::steady_clock::now() - start > std::chrono::seconds(2)) {
+      said = true;
+      spdlog::info("finished; keeping this process's samples until the monitor's final map is "
+                   "out (at most {} s)",
+                   o.peer_timeout_seconds);
+    }
+    bus.wait(std::chrono::milliseconds(20), bus.events());
+  }
+}
+
 /// Runs `runner` (AgentRunner, LeaderRunner or MonitorRunner) to the end over `bus`: waits
 /// for the swarm to appear, then polls, flushes and waits in turn. Every wait is bounded.
 /// `stop` ends it early (interrupted). `after_poll` (may be empty) runs after every poll that
@@ -177,7 +199,10 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       }
     }
     bus.flush();
-    if (done) return LoopResult::finished;
+    if (done) {
+      keep_for_monitor(bus, o, stop);
+      return LoopResult::finished;
+    }
     if (progressed) {
       last_progress = clock::now();
       ambiguous = 0;
