@@ -8,72 +8,70 @@ namespace flockmap::sim {
 
 class InMemoryHub::Endpoint final : public protocol::Bus {
  public:
-  Endpoint(InMemoryHub& hub, std::optional<core::AgentId> self) : hub_(hub), self_(self) {}
+  Endpoint(InMemoryHub& hub, std::optional<core::AgentId> self)
+      : hub_(hub), self_(self), index_(self ? *self : kObserver) {}
 
   void publish(const protocol::Pose& m) override {
     ++hub_.counts_.pose;
-    hub_.deliver(hub_.shared_, m);
+    hub_.broadcast(index_, m);
   }
   void publish(const protocol::Iterate& m) override {
     ++hub_.counts_.iterate;
     hub_.counts_.iterate_cells += m.cells.size();
-    hub_.deliver(hub_.shared_, m);
+    hub_.broadcast(index_, m);
   }
   void publish(const protocol::LeaderCommand& m) override {
     ++hub_.counts_.leader_command;
+    hub_.published_ = true;
     const auto it = hub_.commands_.find(m.recipient);
-    if (it != hub_.commands_.end()) {
-      protocol::Mailbox* box = &it->second;
-      hub_.deliver(*box, m);
-    }
+    if (it != hub_.commands_.end()) hub_.send(index_, m.recipient, it->second, m);
   }
   void publish(const protocol::RoleAnnouncement& m) override {
     ++hub_.counts_.role;
-    hub_.deliver(hub_.shared_, m);
+    hub_.broadcast(index_, m);
   }
   void publish(const protocol::LeaderState& m) override {
     ++hub_.counts_.leader_state;
-    hub_.deliver(hub_.shared_, m);
+    hub_.broadcast(index_, m);
   }
   void publish(const protocol::MeasurementReport& m) override {
     ++hub_.counts_.measurement;
-    hub_.deliver(hub_.shared_, m);
+    hub_.broadcast(index_, m);
   }
   void publish(const protocol::EstimateReport& m) override {
     ++hub_.counts_.estimate;
-    hub_.deliver(hub_.shared_, m);
+    hub_.broadcast(index_, m);
   }
 
-  const protocol::Pose* pose(core::AgentId a, core::Step s) override {
-    return hub_.shared_.pose(a, s);
-  }
-  const protocol::Pose* latest_pose(core::AgentId a) override { return hub_.shared_.latest_pose(a); }
+  const protocol::Pose* pose(core::AgentId a, core::Step s) override { return box().pose(a, s); }
+  const protocol::Pose* latest_pose(core::AgentId a) override { return box().latest_pose(a); }
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override {
-    return hub_.shared_.iterate(a, s, round);
+    return box().iterate(a, s, round);
   }
   const protocol::LeaderCommand* leader_command(core::Step s) override {
     if (!self_) return nullptr;
     return hub_.commands_.at(*self_).leader_command(s);
   }
-  bool role(core::AgentId a, core::Step s) override { return hub_.shared_.role(a, s); }
-  const protocol::LeaderState* leader_state(core::Step s) override {
-    return hub_.shared_.leader_state(s);
-  }
+  bool role(core::AgentId a, core::Step s) override { return box().role(a, s); }
+  const protocol::LeaderState* leader_state(core::Step s) override { return box().leader_state(s); }
   const protocol::RoleAnnouncement* join_request(core::AgentId a) override {
-    return hub_.shared_.join_request(a);
+    return box().join_request(a);
   }
   const protocol::MeasurementReport* measurement(core::AgentId a, core::Step s) override {
-    return hub_.shared_.measurement(a, s);
+    return box().measurement(a, s);
   }
   const protocol::EstimateReport* estimate(core::AgentId a, core::Step s) override {
-    return hub_.shared_.estimate(a, s);
+    return box().estimate(a, s);
   }
-  bool suspected(core::AgentId a) override { return hub_.suspected(a); }
+  bool suspected(core::AgentId a) override { return hub_.suspects(index_, a); }
   void release_before(core::Step /*step*/) override {}  // the hub releases for everyone
 
  private:
+  protocol::Mailbox& box() { return hub_.inbox(index_); }
+
   InMemoryHub& hub_;
   std::optional<core::AgentId> self_;
+  int index_;  ///< for links: self, or kObserver
 };
 
 InMemoryHub::InMemoryHub(int capacity)
@@ -113,11 +111,86 @@ bool InMemoryHub::suspected(core::AgentId a) const {
   return since >= 0 && pass_ - since >= detect_passes_;
 }
 
-bool InMemoryHub::detection_pending() const {
+bool InMemoryHub::suspects(int e, core::AgentId a) const {
+  if (suspected(a)) return true;
+  const Link* l = e == a ? nullptr : link(e, a);
+  return l != nullptr && l->cut_since >= 0 && link_suspected(*l);
+}
+
+bool InMemoryHub::link_suspected(const Link& l) const {
+  return pass_ - l.cut_since >= detect_passes_;
+}
+
+bool InMemoryHub::changes_pending() const {
   for (const long since : down_since_) {
     if (since >= 0 && pass_ - since <= detect_passes_) return true;  // seen next pass
   }
+  for (const auto& [key, l] : links_) {
+    if (l.cut_since >= 0 || l.delay_until >= 0 || !l.held.empty()) return true;
+  }
   return false;
+}
+
+InMemoryHub::Link* InMemoryHub::link(int x, int y) {
+  const auto it = links_.find(link_key(x, y));
+  return it == links_.end() ? nullptr : &it->second;
+}
+
+const InMemoryHub::Link* InMemoryHub::link(int x, int y) const {
+  const auto it = links_.find(link_key(x, y));
+  return it == links_.end() ? nullptr : &it->second;
+}
+
+protocol::Mailbox& InMemoryHub::inbox(int e) {
+  const auto it = own_.find(e);
+  return it == own_.end() ? shared_ : *it->second;
+}
+
+void InMemoryHub::watch(int e) {
+  if (e != kObserver && (e < 0 || e >= capacity_)) {
+    throw std::out_of_range("no endpoint " + std::to_string(e) + " on this hub");
+  }
+  if (published_) throw std::logic_error("watch() after samples were published");
+  if (own_.count(e) == 0) own_[e] = std::make_unique<protocol::Mailbox>();
+}
+
+void InMemoryHub::cut(int x, int y, long passes) {
+  if (own_.count(x) == 0 || own_.count(y) == 0 || x == y) {
+    throw std::logic_error("cut(): the link's ends must be two watched endpoints");
+  }
+  Link& l = links_[link_key(x, y)];
+  l.cut_since = pass_;
+  l.cut_until = pass_ + passes;
+}
+
+void InMemoryHub::delay(int x, int y, int hold, long passes) {
+  if (own_.count(x) == 0 || own_.count(y) == 0 || x == y) {
+    throw std::logic_error("delay(): the link's ends must be two watched endpoints");
+  }
+  Link& l = links_[link_key(x, y)];
+  l.hold = hold;
+  l.delay_until = pass_ + passes;
+}
+
+std::size_t InMemoryHub::tick() {
+  ++pass_;
+  std::size_t delivered = 0;
+  for (auto& [key, l] : links_) {
+    if (l.cut_since >= 0 && link_suspected(l)) {
+      // The writers gave up on their readers: what was in transit is lost.
+      dropped_ += l.held.size();
+      l.held.clear();
+    }
+    if (l.cut_since >= 0 && pass_ >= l.cut_until) l.cut_since = l.cut_until = -1;
+    if (l.delay_until >= 0 && pass_ >= l.delay_until) l.delay_until = -1;
+    if (l.cut_since >= 0) continue;
+    while (!l.held.empty() && l.held.front().due <= pass_) {
+      l.held.front().put();
+      l.held.pop_front();
+      ++delivered;
+    }
+  }
+  return delivered;
 }
 
 void InMemoryHub::enable_jitter(std::uint64_t seed) { jitter_ = std::make_unique<core::Rng>(seed); }
@@ -136,6 +209,7 @@ std::size_t InMemoryHub::pump() {
 
 void InMemoryHub::release_before(core::Step step) {
   shared_.release_before(step);
+  for (auto& [e, box] : own_) box->release_before(step);
   for (auto& [id, box] : commands_) box.release_before(step);
 }
 

@@ -42,8 +42,48 @@ bool InProcessSwarm::all_finished() const {
   return monitor_runner_->finished() && leader_->finished();
 }
 
+void InProcessSwarm::check_link_fault(const Fault& f) const {
+  const auto count = static_cast<core::AgentId>(agents_.size());
+  auto bad = [](const std::string& why) { throw std::invalid_argument("fault: " + why); };
+  if (f.passes <= 0) bad("a link fault needs passes > 0");
+  if (f.kind == Fault::Kind::partition) {
+    std::vector<core::AgentId> g = f.group;
+    std::sort(g.begin(), g.end());
+    if (g.empty() || std::unique(g.begin(), g.end()) != g.end()) {
+      bad("a partition needs a group of distinct agents");
+    }
+    for (core::AgentId a : g) {
+      if (a < 0 || a >= count) bad("no agent " + std::to_string(a) + " in the swarm");
+    }
+    // The leader and the monitor stay with the other side: it must be the larger one, or
+    // they would follow a view that the swarm gives up when the partition heals.
+    if (2 * g.size() >= static_cast<std::size_t>(count)) {
+      bad("a partition's group must be a minority of the agents");
+    }
+    return;
+  }
+  if (f.agent < 0 || f.agent >= count || f.peer < 0 || f.peer >= count || f.peer == f.agent) {
+    bad("a link needs two distinct agents of the swarm");
+  }
+  if (f.kind == Fault::Kind::delay && f.hold <= 0) bad("a delay needs hold > 0");
+}
+
 void InProcessSwarm::add_fault(const Fault& f) {
   const auto capacity = std::max(scenario_.agents.capacity, scenario_.agents.count);
+  if (f.kind == Fault::Kind::cut || f.kind == Fault::Kind::delay ||
+      f.kind == Fault::Kind::partition) {
+    check_link_fault(f);
+    // The ends of the links read their own copies of the samples from the start.
+    if (f.kind == Fault::Kind::partition) {
+      hub_.watch(InMemoryHub::kObserver);
+      for (core::AgentId a = 0; a < hub_.capacity(); ++a) hub_.watch(a);
+    } else {
+      hub_.watch(f.agent);
+      hub_.watch(f.peer);
+    }
+    link_faults_.push_back(f);
+    return;
+  }
   if (f.agent < 0 || f.agent >= capacity) {
     throw std::invalid_argument("fault: no agent " + std::to_string(f.agent) +
                                 " within the capacity " + std::to_string(capacity));
@@ -70,6 +110,40 @@ void InProcessSwarm::add_fault(const Fault& f) {
   slots_[static_cast<std::size_t>(f.agent)].faults.push_back(f);
 }
 
+core::Step InProcessSwarm::swarm_step() const {
+  core::Step swarm = -1;
+  for (std::size_t j = 0; j < agent_runners_.size(); ++j) {
+    if (slots_[j].started && !slots_[j].crashed) swarm = std::max(swarm, agent_runners_[j]->step());
+  }
+  return swarm;
+}
+
+void InProcessSwarm::start_link_faults() {
+  for (auto it = link_faults_.begin(); it != link_faults_.end();) {
+    const Fault& f = *it;
+    const bool due = f.kind == Fault::Kind::partition
+                         ? swarm_step() >= f.step
+                         : agent_runners_[static_cast<std::size_t>(f.agent)]->step() >= f.step;
+    if (!due) {
+      ++it;
+      continue;
+    }
+    if (f.kind == Fault::Kind::cut) hub_.cut(f.agent, f.peer, f.passes);
+    if (f.kind == Fault::Kind::delay) hub_.delay(f.agent, f.peer, f.hold, f.passes);
+    if (f.kind == Fault::Kind::partition) {
+      // Every link between the group and the rest (the other agents, the leader, the monitor).
+      std::vector<int> rest{InMemoryHub::kObserver};
+      for (core::AgentId a = 0; a < hub_.capacity(); ++a) {
+        if (std::find(f.group.begin(), f.group.end(), a) == f.group.end()) rest.push_back(a);
+      }
+      for (core::AgentId g : f.group) {
+        for (int r : rest) hub_.cut(g, r, f.passes);
+      }
+    }
+    it = link_faults_.erase(it);
+  }
+}
+
 bool InProcessSwarm::poll_agent(std::size_t i) {
   SlotState& slot = slots_[i];
   auto& runner = *agent_runners_[i];
@@ -77,10 +151,7 @@ bool InProcessSwarm::poll_agent(std::size_t i) {
   if (slot.crashed) return false;
   if (!slot.started) {
     // Starts once the swarm's members have reached the join step.
-    core::Step swarm = -1;
-    for (std::size_t j = 0; j < agent_runners_.size(); ++j) {
-      if (slots_[j].started && !slots_[j].crashed) swarm = std::max(swarm, agent_runners_[j]->step());
-    }
+    const core::Step swarm = swarm_step();
     for (const Fault& f : slot.faults) {
       if (f.kind == Fault::Kind::join && swarm >= f.step) slot.started = true;
     }
@@ -134,6 +205,7 @@ std::string InProcessSwarm::describe_stall() const {
 
 bool InProcessSwarm::run_until(core::Step steps) {
   while (!all_finished() && monitor_runner_->step() < steps) {
+    start_link_faults();
     bool progressed = false;
     if (shuffle_) {
       // Slots 0..N-1 are the agents, N the leader, N+1 the monitor; Fisher-Yates each pass.
@@ -158,10 +230,11 @@ bool InProcessSwarm::run_until(core::Step steps) {
     }
     if (hub_.pump() > 0) progressed = true;
     ++pass_;
-    hub_.tick();
+    if (hub_.tick() > 0) progressed = true;
     if (!progressed) {
-      // Waiting for the failure detector, a pause or a joiner is not a stall.
-      bool waiting = hub_.detection_pending();
+      // Waiting for the failure detector, a held sample, a link to heal, a pause or a joiner
+      // is not a stall.
+      bool waiting = hub_.changes_pending();
       for (const SlotState& slot : slots_) {
         waiting = waiting || slot.paused_until >= 0;
       }

@@ -1,11 +1,12 @@
 // Agreed membership under faults, in process: the in-memory hub's seeded, deterministic
-// faults (an agent lost at a step, paused and answering again, joining late), and the map that
-// the swarm still builds.
+// faults (an agent lost at a step, paused and answering again, joining late, a link cut or
+// delayed), and the map that the swarm still builds.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <vector>
 
 #include "flockmap/scenario/scenario.hpp"
@@ -22,6 +23,9 @@ struct Outcome {
   int joins = 0;
   core::Step steps_out = 0;
   int replacements = 0;
+  long passes = 0;
+  std::uint64_t dropped = 0;        ///< samples lost on cut links
+  std::set<core::AgentId> changed;  ///< agents that any endpoint saw leave or join
 };
 
 Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) {
@@ -39,6 +43,14 @@ Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) 
   }
   o.late += swarm.leader().membership().late() + swarm.monitor_runner().membership().late();
   o.replacements = swarm.leader().replacements();
+  o.passes = swarm.passes();
+  o.dropped = swarm.hub().dropped();
+  auto note = [&](const protocol::Membership& m) {
+    for (const protocol::ViewChange& c : m.history()) o.changed.insert(c.agent);
+  };
+  for (const auto& r : swarm.agent_runners()) note(r->membership());
+  note(swarm.leader().membership());
+  note(swarm.monitor_runner().membership());
   return o;
 }
 
@@ -68,6 +80,14 @@ sim::Fault fault(sim::Fault::Kind kind, core::AgentId agent, core::Step step, in
   f.agent = agent;
   f.step = step;
   f.passes = passes;
+  return f;
+}
+
+sim::Fault link(sim::Fault::Kind kind, core::AgentId a, core::AgentId b, core::Step step,
+                int passes, int hold = 0) {
+  sim::Fault f = fault(kind, a, step, passes);
+  f.peer = b;
+  f.hold = hold;
   return f;
 }
 
@@ -179,4 +199,69 @@ TEST_CASE("a paused agent rejoins also when samples are delayed and reordered",
     CHECK(conflicts == 0);
     CHECK(joins == 1);
   }
+}
+
+TEST_CASE("a cut link is suspected by its two ends only, and what it dropped stays lost",
+          "[sim][faults]") {
+  sim::InMemoryHub hub(3);
+  for (int e : {0, 1, 2, sim::InMemoryHub::kObserver}) hub.watch(e);
+  hub.set_detect_passes(5);
+  auto pose = [](core::AgentId a, core::Step s) {
+    protocol::Pose p;
+    p.agent = a;
+    p.step = s;
+    return p;
+  };
+  hub.cut(0, 1, 10);
+  hub.agent(0).publish(pose(0, 0));
+  hub.tick();
+  // Held, as a reliable writer holds what its reader has not acknowledged.
+  CHECK(hub.agent(1).pose(0, 0) == nullptr);
+  CHECK(hub.agent(2).pose(0, 0) != nullptr);
+  CHECK(hub.agent(0).pose(0, 0) != nullptr);  // its own
+  CHECK(hub.observer().pose(0, 0) != nullptr);
+  for (int i = 0; i < 4; ++i) hub.tick();
+  // Detected: the two ends suspect each other, no one else suspects either.
+  CHECK(hub.agent(0).suspected(1));
+  CHECK(hub.agent(1).suspected(0));
+  CHECK_FALSE(hub.agent(2).suspected(0));
+  CHECK_FALSE(hub.agent(2).suspected(1));
+  CHECK_FALSE(hub.observer().suspected(0));
+  hub.agent(1).publish(pose(1, 0));
+  CHECK(hub.dropped() == 2);  // the held pose, and this one
+  for (int i = 0; i < 5; ++i) hub.tick();
+  // Healed: no suspicion, deliveries again, and what was dropped does not come back.
+  CHECK_FALSE(hub.agent(0).suspected(1));
+  CHECK_FALSE(hub.changes_pending());
+  CHECK(hub.agent(1).pose(0, 0) == nullptr);
+  CHECK(hub.agent(0).pose(1, 0) == nullptr);
+  hub.agent(0).publish(pose(0, 1));
+  CHECK(hub.agent(1).pose(0, 1) != nullptr);
+  CHECK(hub.agent(1).latest_pose(0)->step == 1);
+
+  // A cut shorter than the detector is only a delay: what it held comes at the heal.
+  hub.cut(0, 1, 3);
+  hub.agent(0).publish(pose(0, 2));
+  hub.tick();
+  CHECK(hub.agent(1).pose(0, 2) == nullptr);
+  hub.tick();
+  CHECK(hub.tick() == 1);
+  CHECK(hub.agent(1).pose(0, 2) != nullptr);
+  CHECK_FALSE(hub.agent(1).suspected(0));
+}
+
+TEST_CASE("a delayed link only slows the swarm down: the same bits as without it",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // Every sample between agents 2 and 3 held 8 passes (less than the detector's 20), from
+  // step 1000 for 400 passes: a slow link, not a dead one.
+  const Outcome o = run(s, {link(sim::Fault::Kind::delay, 2, 3, 1000, 400, 8)});
+  INFO("passes " << o.passes << " (fault-free " << clean.passes << ")");
+  CHECK(o.passes > clean.passes);  // the delay was there: the swarm waited for it
+  CHECK(o.changed.empty());
+  CHECK(o.late == 0);
+  CHECK(o.conflicts == 0);
+  CHECK(o.dropped == 0);
+  CHECK(same_bits(o.estimate, clean.estimate));
 }

@@ -1,10 +1,13 @@
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "flockmap/core/random.hpp"
@@ -24,14 +27,31 @@ struct TopicCounts {
 /// leader commands reach their recipient only. Its failure detector is the owner's word:
 /// set_down() marks an agent that stopped (killed or paused); every endpoint suspects it once
 /// detect_passes() passes (tick()) have gone by, and no longer once it is up again.
+///
+/// Links between two endpoints (agents, or the observer: the leader and the monitor) can be
+/// cut or delayed for a number of passes, in both directions at once. Such an endpoint must
+/// be watch()ed before anything is published: it then reads its own copy of every sample, so
+/// that what one endpoint has received can differ from what another has.
+/// - A delayed link holds every sample `hold` passes and then delivers it, in order. Latency
+///   is not silence: no one suspects anyone over it.
+/// - A cut link holds what is sent over it, as a reliable writer keeps what its reader has not
+///   acknowledged. After detect_passes() passes the two ends suspect each other (only each
+///   other: suspicion is per endpoint), and what was held, and whatever is sent while the cut
+///   lasts, is dropped, as a writer drops a reader whose lease ran out. A cut that heals
+///   before that is only a delay; one that heals after it delivers again from the heal on,
+///   and the ends stop suspecting each other.
 class InMemoryHub {
  public:
+  /// An endpoint's index for links: an agent id, or kObserver.
+  static constexpr int kObserver = -1;
+
   /// Endpoints for agent ids 0 .. capacity-1.
   explicit InMemoryHub(int capacity);
   ~InMemoryHub();
   InMemoryHub(const InMemoryHub&) = delete;
   InMemoryHub& operator=(const InMemoryHub&) = delete;
 
+  int capacity() const { return capacity_; }
   /// The endpoint of agent `id` (receives its own leader commands).
   protocol::Bus& agent(core::AgentId id);
   /// The endpoint of the leader or the monitor (no leader commands).
@@ -40,12 +60,30 @@ class InMemoryHub {
   /// The failure detector (see the class comment).
   void set_down(core::AgentId a, bool down);
   bool down(core::AgentId a) const;
-  void tick() { ++pass_; }
+  /// Ends a pass: delivers the held samples that are due, ends link faults. Returns how many
+  /// samples it delivered (progress for the swarm).
+  std::size_t tick();
+  /// Whether every endpoint suspects `a` (it has been down long enough).
   bool suspected(core::AgentId a) const;
+  /// Whether endpoint `e` suspects agent `a`: `a` is suspected, or the link e-a has been cut
+  /// for detect_passes() passes.
+  bool suspects(int e, core::AgentId a) const;
   void set_detect_passes(int passes) { detect_passes_ = passes; }
   int detect_passes() const { return detect_passes_; }
-  /// Whether an agent is down and not yet suspected (the swarm waits for the detector).
-  bool detection_pending() const;
+  /// Whether something will change by itself in a later pass: a stopped agent or a cut link
+  /// not yet suspected, a held sample, a link fault still to end. The swarm waits for it.
+  bool changes_pending() const;
+
+  /// Gives endpoint `e` its own copy of every sample from now on (see the class comment).
+  /// @pre nothing has been published yet.
+  void watch(int e);
+  /// Cuts the link between watched endpoints x and y for `passes` passes from now.
+  void cut(int x, int y, long passes);
+  /// Holds every sample between watched endpoints x and y `hold` passes, for `passes` passes
+  /// from now (what is held then is still delivered, in order).
+  void delay(int x, int y, int hold, long passes);
+  /// Samples dropped on cut links so far.
+  std::uint64_t dropped() const { return dropped_; }
 
   /// Drops samples of steps before `step` (when every endpoint is past them).
   void release_before(core::Step step);
@@ -62,11 +100,34 @@ class InMemoryHub {
   class Endpoint;
   friend class Endpoint;
 
+  // A sample in transit on a faulty link.
+  struct Held {
+    long due = 0;  ///< pass from which it may be delivered
+    std::function<void()> put;
+  };
+  struct Link {
+    long cut_since = -1;  ///< pass the cut began (-1: not cut)
+    long cut_until = -1;
+    long delay_until = -1;  ///< pass the delay ends (-1: not delayed)
+    int hold = 0;
+    std::deque<Held> held;
+  };
+
+  static std::pair<int, int> link_key(int x, int y) { return {std::min(x, y), std::max(x, y)}; }
+  Link* link(int x, int y);
+  const Link* link(int x, int y) const;
+  bool link_suspected(const Link& l) const;
+  protocol::Mailbox& inbox(int e);
+
   int capacity_;
   std::vector<long> down_since_;  ///< per agent: the pass it went down, or -1
   long pass_ = 0;
   int detect_passes_ = 20;
-  protocol::Mailbox shared_;
+  protocol::Mailbox shared_;  ///< what every endpoint that is not watched reads
+  std::map<int, std::unique_ptr<protocol::Mailbox>> own_;  ///< watched endpoints' copies
+  std::map<std::pair<int, int>, Link> links_;
+  std::uint64_t dropped_ = 0;
+  bool published_ = false;
   std::map<core::AgentId, protocol::Mailbox> commands_;
   std::map<core::AgentId, std::unique_ptr<Endpoint>> agent_endpoints_;
   std::unique_ptr<Endpoint> observer_;
@@ -76,12 +137,34 @@ class InMemoryHub {
 
   // Into `box` at once, or (with jitter) later, by pump(); no copy on the direct path.
   template <class Msg>
-  void deliver(protocol::Mailbox& box, const Msg& m) {
+  void put(protocol::Mailbox& box, const Msg& m) {
     if (!jitter_) {
       box.put(m);
     } else {
       pending_.emplace_back([&box, m] { box.put(m); });
     }
+  }
+  // From endpoint `from` over the link to `to`, into `box` (to's): at once if the link is
+  // sound, held if it is delayed or newly cut, dropped if its cut is suspected.
+  template <class Msg>
+  void send(int from, int to, protocol::Mailbox& box, const Msg& m) {
+    Link* l = from == to ? nullptr : link(from, to);
+    if (l == nullptr || (l->cut_since < 0 && l->delay_until < 0 && l->held.empty())) {
+      put(box, m);
+    } else if (l->cut_since >= 0 && link_suspected(*l)) {
+      ++dropped_;
+    } else {
+      const long due = std::max(pass_ + (l->delay_until >= 0 ? l->hold : 0),
+                                l->held.empty() ? 0 : l->held.back().due);
+      l->held.push_back({due, [this, &box, m] { put(box, m); }});
+    }
+  }
+  // Every broadcast sample: to the shared box, and to every watched endpoint over its link.
+  template <class Msg>
+  void broadcast(int from, const Msg& m) {
+    published_ = true;
+    put(shared_, m);
+    for (auto& [e, box] : own_) send(from, e, *box, m);
   }
 };
 

@@ -21,15 +21,26 @@ namespace flockmap::sim {
 /// the same faults on the same scenario give the same bits.
 struct Fault {
   enum class Kind {
-    crash,  ///< the agent stops at `step` for good
-    pause,  ///< the agent stops at `step` for `passes` passes of the swarm, then answers again
-    join,   ///< the agent (an id from agents.count on, within agents.capacity) starts when
-            ///< the swarm reaches `step`, asking to join
+    crash,      ///< the agent stops at `step` for good
+    pause,      ///< the agent stops at `step` for `passes` passes of the swarm, then answers again
+    join,       ///< the agent (an id from agents.count on, within agents.capacity) starts when
+                ///< the swarm reaches `step`, asking to join
+    cut,        ///< the link between the agent and `peer` carries nothing from the agent's `step`
+                ///< on for `passes` passes (InMemoryHub::cut: the two suspect each other)
+    delay,      ///< the link between the agent and `peer` holds every sample `hold` passes, from
+                ///< the agent's `step` on for `passes` passes (InMemoryHub::delay)
+    partition,  ///< from the swarm's `step` on for `passes` passes the agents in `group` hear
+                ///< only each other, and the other agents, the leader and the monitor only
+                ///< each other (`agent` is not used). `group` must be a minority of the
+                ///< agents: the leader and the monitor stay with the majority
   };
   Kind kind = Kind::crash;
   core::AgentId agent = 0;
   core::Step step = 0;
   int passes = 0;
+  core::AgentId peer = -1;           ///< cut, delay: the link's other end
+  int hold = 0;                      ///< delay: passes a sample is held
+  std::vector<core::AgentId> group;  ///< partition: one side
   /// join: where the agent starts (default: agent::start_position). A robot put down next
   /// to a flock that has moved on.
   std::optional<core::Vec2> at;
@@ -70,10 +81,15 @@ class InProcessSwarm {
   InMemoryHub& hub() { return hub_; }
   const core::Grid& grid() const { return grid_; }
   core::Step steps() const { return schedule_.steps; }
+  /// Passes of the swarm so far (each polls every runner once).
+  long passes() const { return pass_; }
 
  private:
   bool all_finished() const;
   bool poll_agent(std::size_t i);
+  core::Step swarm_step() const;
+  void start_link_faults();
+  void check_link_fault(const Fault& f) const;
   struct SlotState {
     std::vector<Fault> faults;
     bool crashed = false;
@@ -82,6 +98,7 @@ class InProcessSwarm {
     std::size_t next_pause = 0;
   };
   std::vector<SlotState> slots_;
+  std::vector<Fault> link_faults_;  ///< cut, delay, partition: not yet started
   long pass_ = 0;
   std::string describe_stall() const;
 
