@@ -23,6 +23,21 @@ TEST_CASE("a change takes effect at its step and not before", "[protocol][member
   CHECK(m.late() == 0);
 }
 
+TEST_CASE("a member whose leave is pending is leaving, even when its return is known too",
+          "[protocol][membership]") {
+  // An agent that finds itself dropped asks at once to join again, so a slow endpoint can
+  // learn both changes while still before the leave: it must not wait for the agent then.
+  Membership m(8, 3, {0, 1, 2, 3});
+  m.learn({{2, false, 13}, {2, true, 18}}, 11);
+  CHECK(m.leaving(2, 11));
+  CHECK(m.leaving(2, 12));
+  CHECK_FALSE(m.leaving(2, 13));  // out, and coming back
+  CHECK(m.members(13) == Ids{0, 1, 3});
+  CHECK(m.members(18) == Ids{0, 1, 2, 3});
+  // No second leave is proposed for it while the first is pending.
+  CHECK(m.propose_leave(2, 11).effective < 0);
+}
+
 TEST_CASE("two endpoints that learn the same changes in any order agree on every step",
           "[protocol][membership]") {
   const std::vector<ViewChange> changes = {{2, false, 13}, {5, true, 13}, {2, true, 20}, {1, false, 20}};

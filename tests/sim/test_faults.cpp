@@ -250,6 +250,35 @@ TEST_CASE("a cut link is suspected by its two ends only, and what it dropped sta
   CHECK_FALSE(hub.agent(1).suspected(0));
 }
 
+TEST_CASE("a cut link makes its ends drop one another; they rejoin and the map is complete",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // Uninformed agents 2 and 3 lose the link between them at agent 2's step 1000, for 400
+  // passes (the swarm takes about 2.4 passes a step: some 170 steps); the detector takes 20.
+  // Each proposes that the other leave; whoever learns first that it is leaving goes, and
+  // asks to join again; while the cut lasts, the one that comes back is dropped again.
+  const sim::Fault cut = link(sim::Fault::Kind::cut, 2, 3, 1000, 400);
+  const Outcome o = run(s, {cut});
+  check_map(o, clean, 1.05);
+  INFO("joins " << o.joins << ", steps out " << o.steps_out << ", samples dropped " << o.dropped);
+  CHECK(o.joins >= 1);
+  CHECK(o.dropped > 0);
+  // Only the two ends were ever dropped: no one else suspected them, nor them anyone else.
+  CHECK(o.changed == std::set<core::AgentId>{2, 3});
+  CHECK(o.replacements == 0);
+  const Outcome again = run(s, {cut});
+  CHECK(same_bits(o.estimate, again.estimate));
+  CHECK_FALSE(same_bits(o.estimate, clean.estimate));
+
+  // A cut shorter than the detector is only a wait: the held samples come at the heal, and
+  // nothing changes at all.
+  const Outcome brief = run(s, {link(sim::Fault::Kind::cut, 2, 3, 1000, 10)});
+  CHECK(brief.changed.empty());
+  CHECK(brief.dropped == 0);
+  CHECK(same_bits(brief.estimate, clean.estimate));
+}
+
 TEST_CASE("a delayed link only slows the swarm down: the same bits as without it",
           "[sim][faults]") {
   const scenario::Scenario s = paper();

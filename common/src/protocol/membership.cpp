@@ -67,12 +67,12 @@ int Membership::learn(const std::vector<ViewChange>& changes, Step now) {
 }
 
 bool Membership::leaving(AgentId a, Step s) const {
-  // The latest change of `a` after s decides.
-  bool out = false;
+  // The next change of `a` after s decides: an agent that left at once asks to join again, so
+  // a slow endpoint can know of its leave and of its return while still before both.
   for (auto it = all_.lower_bound(ViewChange{-1, false, s + 1}); it != all_.end(); ++it) {
-    if (it->agent == a) out = !it->join;
+    if (it->agent == a) return !it->join;
   }
-  return out;
+  return false;
 }
 
 Step Membership::left_at(AgentId a) const {

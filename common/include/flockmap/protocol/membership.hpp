@@ -75,7 +75,8 @@ class Membership {
   bool withdraw_leave(AgentId a);
   /// Own proposals not yet announced.
   const std::vector<ViewChange>& unannounced() const { return unannounced_; }
-  /// Whether a leave of `a` effective after `s` is pending (and no later join).
+  /// Whether `a` is on its way out at step `s`: its next change after `s` is a leave (a join
+  /// known to follow that leave does not bring it back before then).
   bool leaving(AgentId a, Step s) const;
   /// The step from which `a` is out of the view for good so far (its latest leave), or -1.
   Step left_at(AgentId a) const;
