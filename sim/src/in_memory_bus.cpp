@@ -63,8 +63,10 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
   const protocol::EstimateReport* estimate(core::AgentId a, core::Step s) override {
     return box().estimate(a, s);
   }
-  bool suspected(core::AgentId a) override { return hub_.suspects(index_, a); }
-  void release_before(core::Step /*step*/) override {}  // the hub releases for everyone
+  bool suspected(core::AgentId a) override { return hub_.suspects(index_, a, released_); }
+  // The hub releases the samples for everyone; what this endpoint no longer needs decides
+  // which dropped samples it may still wait for (InMemoryHub::suspects).
+  void release_before(core::Step step) override { released_ = std::max(released_, step); }
 
  private:
   protocol::Mailbox& box() { return hub_.inbox(index_); }
@@ -72,6 +74,7 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
   InMemoryHub& hub_;
   std::optional<core::AgentId> self_;
   int index_;  ///< for links: self, or kObserver
+  core::Step released_ = 0;
 };
 
 InMemoryHub::InMemoryHub(int capacity)
@@ -80,7 +83,8 @@ InMemoryHub::InMemoryHub(int capacity)
     commands_[id];
     agent_endpoints_[id] = std::make_unique<Endpoint>(*this, id);
   }
-  observer_ = std::make_unique<Endpoint>(*this, std::nullopt);
+  leader_ = std::make_unique<Endpoint>(*this, std::nullopt);
+  monitor_ = std::make_unique<Endpoint>(*this, std::nullopt);
 }
 
 InMemoryHub::~InMemoryHub() = default;
@@ -93,7 +97,9 @@ protocol::Bus& InMemoryHub::agent(core::AgentId id) {
   return *it->second;
 }
 
-protocol::Bus& InMemoryHub::observer() { return *observer_; }
+protocol::Bus& InMemoryHub::leader() { return *leader_; }
+
+protocol::Bus& InMemoryHub::monitor() { return *monitor_; }
 
 void InMemoryHub::set_down(core::AgentId a, bool down) {
   auto& since = down_since_.at(static_cast<std::size_t>(a));
@@ -111,10 +117,19 @@ bool InMemoryHub::suspected(core::AgentId a) const {
   return since >= 0 && pass_ - since >= detect_passes_;
 }
 
-bool InMemoryHub::suspects(int e, core::AgentId a) const {
+bool InMemoryHub::suspects(int e, core::AgentId a, core::Step needed_from) const {
   if (suspected(a)) return true;
   const Link* l = e == a ? nullptr : link(e, a);
-  return l != nullptr && l->cut_since >= 0 && link_suspected(*l);
+  if (l != nullptr && l->cut_since >= 0 && link_suspected(*l)) return true;
+  const auto lost = lost_.find({a, e});
+  return lost != lost_.end() && lost->second >= needed_from;
+}
+
+void InMemoryHub::drop(int from, int to, core::Step step) {
+  ++dropped_;
+  if (from == kObserver) return;  // no one suspects the leader (see LeaderRunner)
+  auto [it, fresh] = lost_.emplace(std::make_pair(from, to), step);
+  if (!fresh) it->second = std::max(it->second, step);
 }
 
 bool InMemoryHub::link_suspected(const Link& l) const {
@@ -178,7 +193,7 @@ std::size_t InMemoryHub::tick() {
   for (auto& [key, l] : links_) {
     if (l.cut_since >= 0 && link_suspected(l)) {
       // The writers gave up on their readers: what was in transit is lost.
-      dropped_ += l.held.size();
+      for (const Held& h : l.held) drop(h.from, h.to, h.step);
       l.held.clear();
     }
     if (l.cut_since >= 0 && pass_ >= l.cut_until) l.cut_since = l.cut_until = -1;

@@ -27,9 +27,9 @@ InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor:
         std::make_unique<agent::AgentRunner>(*agents_.back(), hub_.agent(id), schedule_));
   }
   slots_.resize(agents_.size());
-  leader_ = std::make_unique<leader::LeaderRunner>(hub_.observer(), s.make_path(), schedule_, s.dt);
+  leader_ = std::make_unique<leader::LeaderRunner>(hub_.leader(), s.make_path(), schedule_, s.dt);
   monitor_node_ = std::make_unique<monitor::MonitorNode>(grid_, *truth_, s.agents.comm_range);
-  monitor_runner_ = std::make_unique<monitor::MonitorRunner>(*monitor_node_, hub_.observer(),
+  monitor_runner_ = std::make_unique<monitor::MonitorRunner>(*monitor_node_, hub_.monitor(),
                                                              schedule_, std::move(sinks));
 }
 

@@ -230,14 +230,22 @@ TEST_CASE("a cut link is suspected by its two ends only, and what it dropped sta
   hub.agent(1).publish(pose(1, 0));
   CHECK(hub.dropped() == 2);  // the held pose, and this one
   for (int i = 0; i < 5; ++i) hub.tick();
-  // Healed: no suspicion, deliveries again, and what was dropped does not come back.
-  CHECK_FALSE(hub.agent(0).suspected(1));
+  // Healed: deliveries again, and what was dropped does not come back.
   CHECK_FALSE(hub.changes_pending());
   CHECK(hub.agent(1).pose(0, 0) == nullptr);
   CHECK(hub.agent(0).pose(1, 0) == nullptr);
   hub.agent(0).publish(pose(0, 1));
   CHECK(hub.agent(1).pose(0, 1) != nullptr);
   CHECK(hub.agent(1).latest_pose(0)->step == 1);
+  // Each end still suspects the other while it may need what was dropped (a pose of step 0),
+  // or it would wait for it for ever; not once it is past that step.
+  CHECK(hub.agent(0).suspected(1));
+  CHECK(hub.agent(1).suspected(0));
+  hub.agent(0).release_before(1);
+  CHECK_FALSE(hub.agent(0).suspected(1));
+  CHECK(hub.agent(1).suspected(0));
+  hub.agent(1).release_before(1);
+  CHECK_FALSE(hub.agent(1).suspected(0));
 
   // A cut shorter than the detector is only a delay: what it held comes at the heal.
   hub.cut(0, 1, 3);

@@ -38,8 +38,11 @@ struct TopicCounts {
 ///   acknowledged. After detect_passes() passes the two ends suspect each other (only each
 ///   other: suspicion is per endpoint), and what was held, and whatever is sent while the cut
 ///   lasts, is dropped, as a writer drops a reader whose lease ran out. A cut that heals
-///   before that is only a delay; one that heals after it delivers again from the heal on,
-///   and the ends stop suspecting each other.
+///   before that is only a delay; one that heals after it delivers again from the heal on.
+///   An endpoint still suspects an agent after the heal while it may need a sample of that
+///   agent that was dropped (one of a step it has not released): it would wait for it for
+///   ever. Over DDS the timeout does this (endpoint_loop: a peer that sent nothing we waited
+///   for is declared lost); here the hub knows what it dropped.
 class InMemoryHub {
  public:
   /// An endpoint's index for links: an agent id, or kObserver.
@@ -54,8 +57,12 @@ class InMemoryHub {
   int capacity() const { return capacity_; }
   /// The endpoint of agent `id` (receives its own leader commands).
   protocol::Bus& agent(core::AgentId id);
-  /// The endpoint of the leader or the monitor (no leader commands).
-  protocol::Bus& observer();
+  /// The endpoints of the leader and of the monitor (no leader commands). They stand at one
+  /// place (kObserver, for links) and read the same samples; each releases for itself.
+  protocol::Bus& leader();
+  protocol::Bus& monitor();
+  /// One that reads what the leader and the monitor read.
+  protocol::Bus& observer() { return leader(); }
 
   /// The failure detector (see the class comment).
   void set_down(core::AgentId a, bool down);
@@ -65,9 +72,10 @@ class InMemoryHub {
   std::size_t tick();
   /// Whether every endpoint suspects `a` (it has been down long enough).
   bool suspected(core::AgentId a) const;
-  /// Whether endpoint `e` suspects agent `a`: `a` is suspected, or the link e-a has been cut
-  /// for detect_passes() passes.
-  bool suspects(int e, core::AgentId a) const;
+  /// Whether endpoint `e`, which has released the samples of steps before `needed_from`,
+  /// suspects agent `a`: `a` is suspected, the link e-a has been cut for detect_passes()
+  /// passes, or a sample of `a` of a step from `needed_from` on was dropped on its way to e.
+  bool suspects(int e, core::AgentId a, core::Step needed_from = 0) const;
   void set_detect_passes(int passes) { detect_passes_ = passes; }
   int detect_passes() const { return detect_passes_; }
   /// Whether something will change by itself in a later pass: a stopped agent or a cut link
@@ -103,6 +111,8 @@ class InMemoryHub {
   // A sample in transit on a faulty link.
   struct Held {
     long due = 0;  ///< pass from which it may be delivered
+    int from = 0, to = 0;
+    core::Step step = 0;
     std::function<void()> put;
   };
   struct Link {
@@ -118,6 +128,7 @@ class InMemoryHub {
   const Link* link(int x, int y) const;
   bool link_suspected(const Link& l) const;
   protocol::Mailbox& inbox(int e);
+  void drop(int from, int to, core::Step step);
 
   int capacity_;
   std::vector<long> down_since_;  ///< per agent: the pass it went down, or -1
@@ -126,11 +137,12 @@ class InMemoryHub {
   protocol::Mailbox shared_;  ///< what every endpoint that is not watched reads
   std::map<int, std::unique_ptr<protocol::Mailbox>> own_;  ///< watched endpoints' copies
   std::map<std::pair<int, int>, Link> links_;
+  std::map<std::pair<int, int>, core::Step> lost_;  ///< (agent, to): latest step dropped
   std::uint64_t dropped_ = 0;
   bool published_ = false;
   std::map<core::AgentId, protocol::Mailbox> commands_;
   std::map<core::AgentId, std::unique_ptr<Endpoint>> agent_endpoints_;
-  std::unique_ptr<Endpoint> observer_;
+  std::unique_ptr<Endpoint> leader_, monitor_;
   TopicCounts counts_;
   std::unique_ptr<core::Rng> jitter_;
   std::vector<std::function<void()>> pending_;
@@ -152,11 +164,11 @@ class InMemoryHub {
     if (l == nullptr || (l->cut_since < 0 && l->delay_until < 0 && l->held.empty())) {
       put(box, m);
     } else if (l->cut_since >= 0 && link_suspected(*l)) {
-      ++dropped_;
+      drop(from, to, m.step);
     } else {
       const long due = std::max(pass_ + (l->delay_until >= 0 ? l->hold : 0),
                                 l->held.empty() ? 0 : l->held.back().due);
-      l->held.push_back({due, [this, &box, m] { put(box, m); }});
+      l->held.push_back({due, from, to, m.step, [this, &box, m] { put(box, m); }});
     }
   }
   // Every broadcast sample: to the shared box, and to every watched endpoint over its link.
