@@ -87,10 +87,33 @@ bool AgentRunner::dropped_by_others() {
   for (core::AgentId a = 0; a < membership_.capacity(); ++a) {
     if (a == self) continue;
     const protocol::Pose* p = bus_.latest_pose(a);
-    if (p == nullptr || p->step <= step_) continue;
-    if (!in_bits(p->view, self) || has_change(p->changes, self, false)) return true;
+    if (p == nullptr) continue;
+    if (membership_.member(a, step_) && !membership_.leaving(a, step_)) {
+      // One of ours went on without us.
+      if (p->step > step_ && (!in_bits(p->view, self) || has_change(p->changes, self, false))) {
+        return true;
+      }
+    } else if (rival_prevails(*p)) {
+      ++rival_yields_;  // the caller leaves the swarm at once
+      return true;
+    }
   }
   return false;
+}
+
+bool AgentRunner::rival_prevails(const protocol::Pose& p) {
+  // A peer we dropped that went on past its leave as a member of a view without us: the two
+  // sides of a partition that healed (each dropped the other; their step counts are their
+  // own, so this does not ask for a later step). One side must give way and join the other.
+  const core::AgentId self = node_.id();
+  const core::Step left = membership_.left_at(p.agent);
+  if (left < 0 || p.step < left || in_bits(p.view, self) || !in_bits(p.view, p.agent)) {
+    return false;
+  }
+  // Ours as it will be: we may not have reached our own leaves of them yet (an agent stuck
+  // since the partition on a sample that was lost).
+  const auto theirs = protocol::Membership::from_bits(p.view, membership_.capacity());
+  return protocol::Membership::prevails(theirs, membership_.eventual_members());
 }
 
 void AgentRunner::leave_swarm() {

@@ -1,6 +1,6 @@
 // Agreed membership under faults, in process: the in-memory hub's seeded, deterministic
 // faults (an agent lost at a step, paused and answering again, joining late, a link cut or
-// delayed), and the map that the swarm still builds.
+// delayed, a partition that heals), and the map that the swarm still builds.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -24,8 +24,16 @@ struct Outcome {
   core::Step steps_out = 0;
   int replacements = 0;
   long passes = 0;
-  std::uint64_t dropped = 0;        ///< samples lost on cut links
-  std::set<core::AgentId> changed;  ///< agents that any endpoint saw leave or join
+  /// Samples lost on cut links.
+  std::uint64_t dropped = 0;
+  /// Agents that any endpoint saw leave or join; that the leader or the monitor saw.
+  std::set<core::AgentId> changed, changed_by_observers;
+  std::vector<int> joins_by_agent, yields_by_agent;
+  /// Each agent's members at its last step.
+  std::vector<std::vector<core::AgentId>> last_members;
+  /// Per cell: the agent the map took its estimate from; the centralised fusion; the truth.
+  std::vector<core::AgentId> source;
+  std::vector<double> centralised, truth;
 };
 
 Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) {
@@ -48,10 +56,37 @@ Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) 
   auto note = [&](const protocol::Membership& m) {
     for (const protocol::ViewChange& c : m.history()) o.changed.insert(c.agent);
   };
-  for (const auto& r : swarm.agent_runners()) note(r->membership());
+  for (const auto& r : swarm.agent_runners()) {
+    note(r->membership());
+    o.joins_by_agent.push_back(r->joins());
+    o.yields_by_agent.push_back(r->rival_yields());
+    o.last_members.push_back(r->members());
+  }
+  const std::set<core::AgentId> by_agents = o.changed;
+  o.changed.clear();
   note(swarm.leader().membership());
   note(swarm.monitor_runner().membership());
+  o.changed_by_observers = o.changed;
+  o.changed.insert(by_agents.begin(), by_agents.end());
+  o.source = swarm.monitor().global_map().source;
+  o.centralised = swarm.monitor().centralized_estimate();
+  o.truth = swarm.monitor().truth();
   return o;
+}
+
+// The rmse of the map and of the centralised fusion over the cells whose estimate came from
+// one of `agents`.
+std::pair<double, double> rmse_of_cells_from(const Outcome& o,
+                                             const std::set<core::AgentId>& agents) {
+  double map = 0.0, centralised = 0.0;
+  int n = 0;
+  for (std::size_t k = 0; k < o.truth.size(); ++k) {
+    if (agents.count(o.source[k]) == 0) continue;
+    map += (o.estimate[k] - o.truth[k]) * (o.estimate[k] - o.truth[k]);
+    centralised += (o.centralised[k] - o.truth[k]) * (o.centralised[k] - o.truth[k]);
+    ++n;
+  }
+  return {std::sqrt(map / n), std::sqrt(centralised / n)};
 }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
@@ -301,4 +336,84 @@ TEST_CASE("a delayed link only slows the swarm down: the same bits as without it
   CHECK(o.conflicts == 0);
   CHECK(o.dropped == 0);
   CHECK(same_bits(o.estimate, clean.estimate));
+}
+
+sim::Fault partition(core::Step step, int passes, std::vector<core::AgentId> group) {
+  sim::Fault f = fault(sim::Fault::Kind::partition, 0, step, passes);
+  f.group = std::move(group);
+  return f;
+}
+
+TEST_CASE("a partition that heals: the smaller side gives way and rejoins; the map is complete",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // Uninformed agents 2 and 3 hear only each other from step 1500 for 400 passes; the leader,
+  // the monitor and agents 0, 1, 4, 5, 6 only each other. Each side drops the other (their
+  // views differ for the whole partition: the rule's assumption does not hold, since every
+  // holder of a change is on the other side). When it heals, 2 and 3 see poses of a larger
+  // view without them (Membership::prevails), leave and join the majority's swarm.
+  const sim::Fault split = partition(1500, 400, {2, 3});
+  const Outcome o = run(s, {split});
+  const double ratio = o.summary.rmse / o.summary.centralized_rmse;
+  // The ratio (0.993 here, fault-free 0.9998) is below 1: the centralised fusion is that of
+  // the measurements that reached the monitor, and those of 2 and 3 during the partition did
+  // not (the monitor is on the other side); 2 and 3 fused them into their own maps, which
+  // did reach it after the heal. So on the cells whose estimate comes from 2 or 3 the map is
+  // better than the baseline, and elsewhere the two agree (checked below). Both are worse
+  // than without the partition (0.066 against 0.048): cut off from the informed agents, 2
+  // and 3 went on in a straight line and never found the flock again (no force reaches
+  // beyond the communication range), so five agents swept the rest of the field.
+  WARN("partition and heal: rmse " << o.summary.rmse << " vs centralised "
+                                   << o.summary.centralized_rmse << ", ratio " << ratio
+                                   << " (fault-free rmse " << clean.summary.rmse << ")");
+  check_map(o, clean, 1.05);
+  const auto [map_from_group, centralised_from_group] = rmse_of_cells_from(o, {2, 3});
+  const auto [map_from_rest, centralised_from_rest] = rmse_of_cells_from(o, {0, 1, 4, 5, 6});
+  INFO("cells from 2 and 3: map " << map_from_group << ", centralised " << centralised_from_group);
+  INFO("cells from the others: map " << map_from_rest << ", centralised " << centralised_from_rest);
+  CHECK(map_from_group < centralised_from_group);
+  CHECK(map_from_rest <= 1.01 * centralised_from_rest);
+  // late and conflicts (checked above) stay 0 here although the two sides disagreed: no
+  // endpoint compares views with, or learns changes from, the other side while it lasts. What
+  // shows the disagreement, and its end, is this: the leader and the monitor only ever saw 2
+  // and 3 go and come back; 2 and 3 each gave way once; every agent ends with all seven.
+  CHECK(o.changed_by_observers == std::set<core::AgentId>{2, 3});
+  CHECK(o.yields_by_agent == std::vector<int>{0, 0, 1, 1, 0, 0, 0});
+  CHECK(o.joins_by_agent == std::vector<int>{0, 0, 1, 1, 0, 0, 0});
+  for (const auto& m : o.last_members) {
+    CHECK(m == std::vector<core::AgentId>{0, 1, 2, 3, 4, 5, 6});
+  }
+  const Outcome again = run(s, {split});
+  CHECK(same_bits(o.estimate, again.estimate));
+}
+
+TEST_CASE("a partition that heals while the leaves are pending, or before anyone suspects",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // 30 passes: suspected after 20, healed before the leaves both sides proposed take effect.
+  // Both sides' proposals then reach everyone, so every endpoint drops the same agents (the
+  // larger side's agents included) and they rejoin one by one; nothing late, no conflict.
+  const Outcome crossed = run(s, {partition(1500, 30, {2, 3})});
+  check_map(crossed, clean, 1.05);
+  CHECK(crossed.changed == crossed.changed_by_observers);
+  CHECK(std::count(crossed.yields_by_agent.begin(), crossed.yields_by_agent.end(), 0) == 7);
+  for (const auto& m : crossed.last_members) {
+    CHECK(m == std::vector<core::AgentId>{0, 1, 2, 3, 4, 5, 6});
+  }
+  // An informed agent on the smaller side waits for the leader's command that was lost (it
+  // does not suspect the leader); when the partition heals it gives way, the leader having
+  // replaced it meanwhile.
+  const Outcome informed = run(s, {partition(1200, 400, {4})});
+  check_map(informed, clean, 1.05);
+  CHECK(informed.replacements == 1);
+  CHECK(informed.yields_by_agent[4] == 1);
+  for (const auto& m : informed.last_members) {
+    CHECK(m == std::vector<core::AgentId>{0, 1, 2, 3, 4, 5, 6});
+  }
+  // Shorter than the detector: only a wait, nothing changes at all.
+  const Outcome brief = run(s, {partition(1500, 15, {2, 3})});
+  CHECK(brief.changed.empty());
+  CHECK(same_bits(brief.estimate, clean.estimate));
 }

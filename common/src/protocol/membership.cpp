@@ -21,18 +21,31 @@ Membership::Membership(int capacity, int delay, std::vector<AgentId> initial, St
   }
 }
 
+namespace {
+// Applies the changes [first, last) to the sorted `members`, in their order.
+template <class It>
+void apply(std::vector<AgentId>& members, It first, It last) {
+  for (auto it = first; it != last; ++it) {
+    const auto pos = std::lower_bound(members.begin(), members.end(), it->agent);
+    const bool in = pos != members.end() && *pos == it->agent;
+    if (it->join && !in) members.insert(pos, it->agent);
+    if (!it->join && in) members.erase(pos);
+  }
+}
+}  // namespace
+
 void Membership::advance_to(Step s) {
   if (s <= view_step_) return;
   // Changes with effective step in (view_step_, s], in their order (leave before join).
-  const auto first = all_.lower_bound(ViewChange{-1, false, view_step_ + 1});
-  const auto last = all_.lower_bound(ViewChange{-1, false, s + 1});
-  for (auto it = first; it != last; ++it) {
-    const auto pos = std::lower_bound(members_.begin(), members_.end(), it->agent);
-    const bool in = pos != members_.end() && *pos == it->agent;
-    if (it->join && !in) members_.insert(pos, it->agent);
-    if (!it->join && in) members_.erase(pos);
-  }
+  apply(members_, all_.lower_bound(ViewChange{-1, false, view_step_ + 1}),
+        all_.lower_bound(ViewChange{-1, false, s + 1}));
   view_step_ = s;
+}
+
+std::vector<AgentId> Membership::eventual_members() const {
+  std::vector<AgentId> out = members_;
+  apply(out, all_.lower_bound(ViewChange{-1, false, view_step_ + 1}), all_.end());
+  return out;
 }
 
 const std::vector<AgentId>& Membership::members(Step s) {
@@ -139,6 +152,13 @@ std::vector<AgentId> Membership::from_bits(const std::vector<std::uint8_t>& bits
     if ((bits[static_cast<std::size_t>(a / 8)] >> (a % 8)) & 1u) out.push_back(a);
   }
   return out;
+}
+
+bool Membership::prevails(const std::vector<AgentId>& theirs, const std::vector<AgentId>& ours) {
+  if (theirs.size() != ours.size()) return theirs.size() > ours.size();
+  // The first difference of the two sorted lists is the lowest id in one of them only.
+  const auto diff = std::mismatch(theirs.begin(), theirs.end(), ours.begin());
+  return diff.first != theirs.end() && *diff.first < *diff.second;
 }
 
 namespace {

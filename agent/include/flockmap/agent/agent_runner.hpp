@@ -25,7 +25,9 @@ namespace flockmap::agent {
 /// Membership is the protocol's (protocol::Membership): a member this agent suspects is not
 /// waited for and is proposed to leave; agents asking to join are proposed to join. An agent
 /// that finds itself out of the agreed view (the others dropped it while it did not answer),
-/// or that starts as a joiner, asks to join and resumes at the step the swarm admits it.
+/// or that starts as a joiner, asks to join and resumes at the step the swarm admits it. When
+/// two sides each dropped the other (a partition that healed), the smaller one does so
+/// (Membership::prevails).
 class AgentRunner {
  public:
   enum class Phase { pose, poses, roles, iterates, command, joining, finished };
@@ -53,6 +55,9 @@ class AgentRunner {
   /// How often this agent was admitted into a running swarm, and the steps it was out of it.
   int joins() const { return joins_; }
   core::Step steps_out() const { return steps_out_; }
+  /// How often this agent gave way to a rival view: it was on the smaller side of a
+  /// partition that healed (Membership::prevails), left and asked to join the other side.
+  int rival_yields() const { return rival_yields_; }
 
  private:
   bool advance();
@@ -61,6 +66,7 @@ class AgentRunner {
   void enter_command_phase();
   void publish_pose();
   bool dropped_by_others();
+  bool rival_prevails(const protocol::Pose& p);
   void leave_swarm();
   void take_join_requests();
 
@@ -79,6 +85,7 @@ class AgentRunner {
   core::Step left_step_ = 0;
   int joins_ = 0;
   core::Step steps_out_ = 0;
+  int rival_yields_ = 0;
 };
 
 const char* to_string(AgentRunner::Phase p);

@@ -81,9 +81,17 @@ class Membership {
   /// The step from which `a` is out of the view for good so far (its latest leave), or -1.
   Step left_at(AgentId a) const;
 
+  /// The members once every change known has taken effect (the view this endpoint is
+  /// heading to), sorted.
+  std::vector<AgentId> eventual_members() const;
+
   /// The view of step `s` as a bit set (bit a of byte a/8), as poses carry it.
   std::vector<std::uint8_t> bits(Step s);
   static std::vector<AgentId> from_bits(const std::vector<std::uint8_t>& bits, int capacity);
+  /// Of two rival views (the two sides of a partition that healed, each of which dropped the
+  /// other), whether `theirs` goes on rather than `ours`: the larger one, or of two as large
+  /// the one with the lowest id that is not in both. Sorted ids, as members() gives them.
+  static bool prevails(const std::vector<AgentId>& theirs, const std::vector<AgentId>& ours);
 
   /// Compares another endpoint's view of step s (a pose's bits) with ours; counts a conflict.
   /// Returns whether they agree.
