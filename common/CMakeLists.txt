@@ -36,6 +36,7 @@ add_library(flockmap::scenario ALIAS flockmap_scenario)
 # The protocol: message structs (the core-type view of the wire types), the bus interface
 # every transport implements, and the mailbox that orders what arrives. No DDS.
 add_library(flockmap_protocol
+  src/protocol/handover.cpp
   src/protocol/mailbox.cpp
   src/protocol/membership.cpp
 )

@@ -77,6 +77,7 @@ void AgentRunner::publish_pose() {
   protocol::Pose p = node_.pose(step_);
   p.view = membership_.bits(step_);
   p.changes = membership_.announce(step_);
+  p.handovers = handovers_.pending(step_);
   bus_.publish(p);
 }
 
@@ -118,6 +119,8 @@ bool AgentRunner::rival_prevails(const protocol::Pose& p) {
 
 void AgentRunner::leave_swarm() {
   node_.leave_role();
+  handovers_.clear();
+  taking_role_ = false;
   bus_.renew();
   left_step_ = step_;
   join_at_ = -1;
@@ -165,6 +168,7 @@ bool AgentRunner::advance_join() {
                                                                          membership_.capacity()),
                                          join_at_ - 1);
       membership_.learn(p->changes, join_at_ - 1);
+      handovers_.learn(p->handovers, join_at_);
       steps_out_ += join_at_ - left_step_;
       ++joins_;
       step_ = join_at_;
@@ -225,7 +229,10 @@ bool AgentRunner::advance() {
       take_join_requests();
       std::vector<protocol::Pose> poses;
       poses.reserve(roster_.present.size());
-      for (const protocol::Pose* p : roster_.present) poses.push_back(*p);
+      for (const protocol::Pose* p : roster_.present) {
+        handovers_.learn(p->handovers, t, node_.id());
+        poses.push_back(*p);
+      }
       node_.observe_poses(poses);
       excluded_.clear();
       if (schedule_.selects(t)) {
@@ -297,15 +304,22 @@ bool AgentRunner::advance() {
     }
 
     case Phase::command: {
+      take_handovers(t);
       const protocol::LeaderCommand* c = nullptr;
       if (!node_.informed()) {
-        // Chosen after an informed agent left: the leader's first command has come.
-        if (const protocol::LeaderCommand* first = bus_.leader_command(t))
+        // A handover names us from this step (we wait for its command), or the leader's
+        // first command has come (the one who would have told us of the handover was lost).
+        if (const protocol::LeaderCommand* first = bus_.leader_command(t)) {
           node_.become_informed(*first);
+        } else if (taking_role_) {
+          return stuck();
+        }
       }
+      taking_role_ = false;
       if (node_.informed()) {
         c = bus_.leader_command(t);
         if (c == nullptr) return stuck();
+        handovers_.learn(c->handovers, t, node_.id());
       }
       node_.control(c);
       bus_.release_before(t);
@@ -318,6 +332,15 @@ bool AgentRunner::advance() {
       return false;
   }
   return false;
+}
+
+void AgentRunner::take_handovers(core::Step t) {
+  // Once per step: from step `at` the agent giving its role no longer follows the leader, and
+  // the one taking it waits for the leader's command.
+  for (const protocol::Handover& h : handovers_.due(t)) {
+    if (h.from == node_.id()) node_.leave_role();
+    if (h.to == node_.id() && !node_.informed()) taking_role_ = true;
+  }
 }
 
 void AgentRunner::start_sensing_or_control() {

@@ -1,5 +1,6 @@
 // flockmap-leader: the virtual leader, as its own process over DDS.
 #include <spdlog/spdlog.h>
+#include <algorithm>
 #include <chrono>
 #include <string>
 #include <thread>
@@ -63,11 +64,13 @@ int main(int argc, char** argv) {
                             std::chrono::duration<double>(c.loop.startup_seconds);
       core::Step from = -1;
       std::vector<core::AgentId> informed;
+      std::vector<protocol::Handover> handovers;  // the lost leader's, as the tracks carry them
       while (!stop && std::chrono::steady_clock::now() < deadline) {
         {
           auto held = bus.lock();
           bool all = true;
           informed.clear();
+          handovers.clear();
           for (core::AgentId a = 0; a < s.agents.count; ++a) {
             const protocol::Pose* p = bus.latest_pose(a);
             if (p == nullptr) {
@@ -75,7 +78,10 @@ int main(int argc, char** argv) {
               continue;
             }
             if (p->informed) informed.push_back(a);
+            handovers.insert(handovers.end(), p->handovers.begin(), p->handovers.end());
           }
+          std::sort(handovers.begin(), handovers.end());
+          handovers.erase(std::unique(handovers.begin(), handovers.end()), handovers.end());
           if (all && bus.monitor_step() >= 0) {
             from = bus.monitor_step() + 1;
             break;
@@ -91,7 +97,7 @@ int main(int argc, char** argv) {
       std::string ids;
       for (core::AgentId a : informed) ids += (ids.empty() ? "" : ",") + std::to_string(a);
       spdlog::info("resuming at step {} with informed agents {}", from, ids);
-      runner.resume(from, informed);
+      runner.resume(from, informed, handovers);
     }
     flockmap::dds::LoopStats stats;
     std::vector<core::AgentId> informed;

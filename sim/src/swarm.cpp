@@ -84,6 +84,14 @@ void InProcessSwarm::add_fault(const Fault& f) {
     link_faults_.push_back(f);
     return;
   }
+  if (f.kind == Fault::Kind::revoke) {
+    if (f.agent < 0 || static_cast<std::size_t>(f.agent) >= agents_.size()) {
+      throw std::invalid_argument("fault: agent " + std::to_string(f.agent) +
+                                  " is not in the swarm");
+    }
+    leader_->revoke(f.agent, f.step);
+    return;
+  }
   if (f.agent < 0 || f.agent >= capacity) {
     throw std::invalid_argument("fault: no agent " + std::to_string(f.agent) +
                                 " within the capacity " + std::to_string(capacity));

@@ -171,3 +171,65 @@ TEST_CASE("malformed membership fields are refused with the reason",
   CHECK(dds::from_wire(wi, limits(), back).find("neighbour list of 1 for degree 2") !=
         std::string::npos);
 }
+
+TEST_CASE("handovers of the informed role travel in commands, poses and tracks",
+          "[dds][convert][handover]") {
+  const std::vector<protocol::Handover> handovers = {{4, 2, 204}, {5, -1, 230}};
+  protocol::LeaderCommand c;
+  c.recipient = 4;
+  c.step = 201;
+  c.q = {1.0 / 3.0, 2.0};
+  c.handovers = handovers;
+  wire::LeaderCommand wc;
+  dds::to_wire(c, wc);
+  protocol::LeaderCommand back;
+  REQUIRE(dds::from_wire(wc, limits(), back).empty());
+  CHECK(back.handovers == handovers);
+  CHECK(back.recipient == 4);
+  CHECK(same_bits(back.q.x(), c.q.x()));
+  // A reused wire object carries no handover of an earlier command.
+  c.handovers.clear();
+  dds::to_wire(c, wc);
+  REQUIRE(dds::from_wire(wc, limits(), back).empty());
+  CHECK(back.handovers.empty());
+
+  protocol::Pose in = track(3, 202, 1).front();
+  in.handovers = handovers;
+  wire::Pose w;
+  dds::to_wire(in, w);
+  protocol::Pose out;
+  REQUIRE(dds::from_wire(w, limits(), out).empty());
+  CHECK(out.handovers == handovers);
+
+  auto t = track(3, 201, 3);
+  t[0].handovers = {handovers[0]};
+  t[1].handovers = handovers;
+  wire::PoseTrack wt;
+  dds::to_wire(t, wt);
+  CHECK(wt.handover_from().size() == 2);
+  std::vector<protocol::Pose> poses;
+  REQUIRE(dds::from_wire(wt, limits(), poses).empty());
+  for (const auto& p : poses) CHECK(p.handovers == handovers);
+
+  // Malformed: refused with the reason.
+  auto refused = [&](const char* part) {
+    const std::string why = dds::from_wire(w, limits(), out);
+    INFO(why);
+    return why.find(part) != std::string::npos;
+  };
+  dds::to_wire(in, w);
+  w.handover_at().push_back(300);
+  CHECK(refused("handover sequences of mismatched length"));
+  dds::to_wire(in, w);
+  w.handover_from()[0] = 9;
+  CHECK(refused("handover from agent id 9 outside"));
+  dds::to_wire(in, w);
+  w.handover_to()[0] = -2;
+  CHECK(refused("handover to agent id -2 outside"));
+  dds::to_wire(in, w);
+  w.handover_at()[1] = 5000;
+  CHECK(refused("handover at step 5000"));
+  dds::to_wire(c, wc);
+  wc.handover_from({1});
+  CHECK(dds::from_wire(wc, limits(), back).find("mismatched length") != std::string::npos);
+}

@@ -1,6 +1,7 @@
 // Agreed membership under faults, in process: the in-memory hub's seeded, deterministic
 // faults (an agent lost at a step, paused and answering again, joining late, a link cut or
-// delayed, a partition that heals), and the map that the swarm still builds.
+// delayed, a partition that heals, an informed role revoked), and the map that the swarm
+// still builds.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -16,13 +17,40 @@ using namespace flockmap;
 
 namespace {
 
+// Counts, over a run, the (agent, step) pairs at which the leader and the agent disagreed on
+// whether the agent was informed: the leader's informed set of step s - 1 (its LeaderState)
+// against the flag of the agent's pose of step s (it followed a command at step s - 1), for
+// every agent whose pose of step s the monitor took.
+class RoleAgreement final : public monitor::StepSink {
+ public:
+  void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& leader,
+               const monitor::SeriesRow& /*row*/) override {
+    if (started_) {
+      for (const protocol::Pose& p : poses) {
+        const bool chosen = std::binary_search(previous_.begin(), previous_.end(), p.agent);
+        disagreements += chosen != p.informed ? 1 : 0;
+      }
+    }
+    previous_ = leader.informed;
+    started_ = true;
+  }
+  int disagreements = 0;
+
+ private:
+  std::vector<core::AgentId> previous_;
+  bool started_ = false;
+};
+
 struct Outcome {
   monitor::RunSummary summary;
   std::vector<double> estimate;  ///< the global map
   std::uint64_t late = 0, conflicts = 0;
   int joins = 0;
   core::Step steps_out = 0;
-  int replacements = 0;
+  int replacements = 0, revocations = 0;
+  int role_disagreements = 0;    ///< see RoleAgreement
+  std::uint64_t late_roles = 0;  ///< handovers learned too late by the agents concerned
+  std::vector<bool> informed_at_end;
   long passes = 0;
   /// Samples lost on cut links.
   std::uint64_t dropped = 0;
@@ -37,7 +65,8 @@ struct Outcome {
 };
 
 Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) {
-  sim::InProcessSwarm swarm(s);
+  RoleAgreement roles;
+  sim::InProcessSwarm swarm(s, {&roles});
   for (const auto& f : faults) swarm.add_fault(f);
   swarm.run();
   Outcome o;
@@ -51,6 +80,10 @@ Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) 
   }
   o.late += swarm.leader().membership().late() + swarm.monitor_runner().membership().late();
   o.replacements = swarm.leader().replacements();
+  o.revocations = swarm.leader().revocations();
+  o.role_disagreements = roles.disagreements;
+  for (const auto& r : swarm.agent_runners()) o.late_roles += r->handovers().late();
+  for (const auto& a : swarm.agents()) o.informed_at_end.push_back(a->informed());
   o.passes = swarm.passes();
   o.dropped = swarm.hub().dropped();
   auto note = [&](const protocol::Membership& m) {
@@ -134,6 +167,7 @@ TEST_CASE("without faults the membership never changes and nothing is late", "[s
   CHECK(o.conflicts == 0);
   CHECK(o.joins == 0);
   CHECK(o.replacements == 0);
+  CHECK(o.role_disagreements == 0);
 }
 
 TEST_CASE("an agent lost at a step leaves at one agreed step; the map is complete",
@@ -163,6 +197,9 @@ TEST_CASE("an informed agent lost is replaced at the agreed step", "[sim][faults
   const Outcome lost = run(s, {fault(sim::Fault::Kind::crash, informed, 1500, 0)});
   check_map(lost, clean, 1.05);
   CHECK(lost.replacements == 1);
+  // Handed over at an agreed step: the replacement takes the role when the leader says so.
+  CHECK(lost.role_disagreements == 0);
+  CHECK(lost.late_roles == 0);
   INFO("tracking error mean " << lost.summary.tracking_error_mean << " vs "
                               << clean.summary.tracking_error_mean);
   CHECK(lost.summary.tracking_error_mean < 2.0 * clean.summary.tracking_error_mean);
@@ -416,4 +453,70 @@ TEST_CASE("a partition that heals while the leaves are pending, or before anyone
   const Outcome brief = run(s, {partition(1500, 15, {2, 3})});
   CHECK(brief.changed.empty());
   CHECK(same_bits(brief.estimate, clean.estimate));
+}
+
+TEST_CASE("a revoked role changes hands at the agreed step; the leader and the agents agree",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  sim::InProcessSwarm probe(s);
+  probe.run_until(2000);
+  const core::AgentId informed = probe.leader().informed().front();
+  // At the leader's step 2000 it revokes the role: the handover takes effect at 2004 (the
+  // first step whose command had not gone out, 2001, plus K = 3). The agent follows the
+  // leader up to step 2003; the uninformed agent closest to the target from 2004.
+  const sim::Fault revoke = fault(sim::Fault::Kind::revoke, informed, 2000);
+  const Outcome o = run(s, {revoke});
+  check_map(o, clean, 1.05);
+  CHECK(o.revocations == 1);
+  CHECK(o.replacements == 0);
+  CHECK(o.changed.empty());
+  // The rule's promise: no (agent, step) at which the leader and the agent disagree, and no
+  // handover learned too late, as long as no agent suspects every holder for K - 1 steps.
+  CHECK(o.role_disagreements == 0);
+  CHECK(o.late_roles == 0);
+  CHECK_FALSE(o.informed_at_end[static_cast<std::size_t>(informed)]);
+  CHECK(std::count(o.informed_at_end.begin(), o.informed_at_end.end(), true) == 2);
+  INFO("tracking error mean " << o.summary.tracking_error_mean << " vs "
+                              << clean.summary.tracking_error_mean);
+  CHECK(o.summary.tracking_error_mean < 1.5 * clean.summary.tracking_error_mean);
+  const Outcome again = run(s, {revoke});
+  CHECK(same_bits(o.estimate, again.estimate));
+  CHECK_FALSE(same_bits(o.estimate, clean.estimate));
+
+  // A leader as far behind as it can be (after the selection at step 0, it starts step t only
+  // once every agent is at t + 1: the informed ones then wait for its command of t + 1), as
+  // one paced by its monitor
+  // over DDS, and the runners polled in a shuffled order: the agent taking the role can reach
+  // step 2004 before the leader has sent the command of 2004, and waits for it (it knows from
+  // the poses); one that only looked for a command would go on uninformed, a step late.
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    scenario::Scenario shorter = s;
+    shorter.steps = 2100;
+    RoleAgreement roles;
+    sim::InProcessSwarm swarm(shorter, {&roles});
+    swarm.shuffle_poll_order(seed);
+    swarm.leader().set_gate([&swarm](core::Step t) {
+      const auto& runners = swarm.agent_runners();
+      return t == 0 || std::all_of(runners.begin(), runners.end(),
+                                   [t](const auto& r) { return r->finished() || r->step() > t; });
+    });
+    swarm.add_fault(revoke);
+    swarm.run();
+    std::uint64_t late_roles = 0;
+    for (const auto& r : swarm.agent_runners()) late_roles += r->handovers().late();
+    INFO("seed " << seed);
+    CHECK(swarm.leader().revocations() == 1);
+    CHECK(roles.disagreements == 0);
+    CHECK(late_roles == 0);
+  }
+
+  // An informed agent about to leave (its role revoked at 2000, stopped for good at 2010):
+  // the role had changed hands before it went, so its loss replaces no one.
+  const Outcome leaving = run(s, {revoke, fault(sim::Fault::Kind::crash, informed, 2010)});
+  check_map(leaving, clean, 1.05);
+  CHECK(leaving.revocations == 1);
+  CHECK(leaving.replacements == 0);
+  CHECK(leaving.role_disagreements == 0);
+  CHECK(leaving.changed == std::set<core::AgentId>{informed});
 }

@@ -93,6 +93,48 @@ std::string changes_from_wire(const W& w, const Limits& l, std::vector<protocol:
   return "";
 }
 
+// Handovers of the informed role in three parallel sequences (Pose, PoseTrack,
+// LeaderCommand).
+template <class W>
+void handovers_to_wire(const std::vector<protocol::Handover>& handovers, W& out) {
+  const std::size_t n = handovers.size();
+  out.handover_from().resize(n);
+  out.handover_to().resize(n);
+  out.handover_at().resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.handover_from()[i] = handovers[i].from;
+    out.handover_to()[i] = handovers[i].to;
+    out.handover_at()[i] = handovers[i].at;
+  }
+}
+
+template <class W>
+std::string handovers_from_wire(const W& w, const Limits& l, std::vector<protocol::Handover>& out) {
+  const std::size_t n = w.handover_from().size();
+  if (w.handover_to().size() != n || w.handover_at().size() != n) {
+    return "handover sequences of mismatched length";
+  }
+  // A genuine sender carries a handover or two per informed agent.
+  if (n > 2 * static_cast<std::size_t>(l.agents) + 8) return "too many handovers";
+  out.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (auto why = check_agent(w.handover_from()[i], l, "handover from agent"); !why.empty()) {
+      return why;
+    }
+    if (w.handover_to()[i] != -1) {
+      if (auto why = check_agent(w.handover_to()[i], l, "handover to agent"); !why.empty()) {
+        return why;
+      }
+    }
+    if (w.handover_at()[i] < 0 || w.handover_at()[i] > l.steps) {
+      return "handover at step " + std::to_string(w.handover_at()[i]) + " outside 0.." +
+             std::to_string(l.steps);
+    }
+    out[i] = {w.handover_from()[i], w.handover_to()[i], w.handover_at()[i]};
+  }
+  return "";
+}
+
 template <class... Checks>
 std::string first_failure(const Checks&... checks) {
   for (const std::string* c : {&checks...}) {
@@ -111,6 +153,7 @@ void to_wire(const protocol::Pose& m, wire::Pose& out) {
   out.informed(m.informed);
   out.view(m.view);
   changes_to_wire(m.changes, out);
+  handovers_to_wire(m.handovers, out);
 }
 
 std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out) {
@@ -127,7 +170,8 @@ std::string from_wire(const wire::Pose& w, const Limits& l, protocol::Pose& out)
   out.p = vec(w.p());
   out.informed = w.informed();
   out.view = w.view();
-  return changes_from_wire(w, l, out.changes);
+  return first_failure(changes_from_wire(w, l, out.changes),
+                       handovers_from_wire(w, l, out.handovers));
 }
 
 void to_wire(const protocol::Iterate& m, wire::Iterate& out) {
@@ -193,6 +237,7 @@ void to_wire(const protocol::LeaderCommand& m, wire::LeaderCommand& out) {
   out.step(m.step);
   set(out.q(), m.q);
   set(out.p(), m.p);
+  handovers_to_wire(m.handovers, out);
 }
 
 std::string from_wire(const wire::LeaderCommand& w, const Limits& l, protocol::LeaderCommand& out) {
@@ -200,8 +245,11 @@ std::string from_wire(const wire::LeaderCommand& w, const Limits& l, protocol::L
       first_failure(check_agent(w.recipient(), l, "recipient"), check_step(w.step(), l));
   if (!why.empty()) return why;
   if (!finite(w.q()) || !finite(w.p())) return "target not finite";
-  out = {w.recipient(), w.step(), vec(w.q()), vec(w.p())};
-  return "";
+  out.recipient = w.recipient();
+  out.step = w.step();
+  out.q = vec(w.q());
+  out.p = vec(w.p());
+  return handovers_from_wire(w, l, out.handovers);
 }
 
 void to_wire(const protocol::RoleAnnouncement& m, wire::RoleAnnouncement& out) {
@@ -316,12 +364,19 @@ void to_wire(const std::vector<protocol::Pose>& track, wire::PoseTrack& out) {
     out.vy()[i] = track[i].p.y();
     out.informed()[i] = track[i].informed;
   }
-  // The union of the poses' changes (they repeat from pose to pose).
+  // The union of the poses' changes and handovers (they repeat from pose to pose).
   std::vector<protocol::ViewChange> all;
-  for (const auto& p : track) all.insert(all.end(), p.changes.begin(), p.changes.end());
+  std::vector<protocol::Handover> handovers;
+  for (const auto& p : track) {
+    all.insert(all.end(), p.changes.begin(), p.changes.end());
+    handovers.insert(handovers.end(), p.handovers.begin(), p.handovers.end());
+  }
   std::sort(all.begin(), all.end());
   all.erase(std::unique(all.begin(), all.end()), all.end());
   changes_to_wire(all, out);
+  std::sort(handovers.begin(), handovers.end());
+  handovers.erase(std::unique(handovers.begin(), handovers.end()), handovers.end());
+  handovers_to_wire(handovers, out);
 }
 
 std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<protocol::Pose>& out) {
@@ -350,6 +405,8 @@ std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<pro
   }
   std::vector<protocol::ViewChange> changes;
   if (auto why_changes = changes_from_wire(w, l, changes); !why_changes.empty()) return why_changes;
+  std::vector<protocol::Handover> handovers;
+  if (auto why_h = handovers_from_wire(w, l, handovers); !why_h.empty()) return why_h;
   out.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     auto& p = out[i];
@@ -360,6 +417,7 @@ std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<pro
     p.informed = w.informed()[i];
     p.view.clear();  // tracks carry no views
     p.changes = changes;
+    p.handovers = handovers;
   }
   return "";
 }

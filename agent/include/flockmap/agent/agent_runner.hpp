@@ -20,7 +20,10 @@ namespace flockmap::agent {
 /// members) announcements are in; at a sensing step, measure and run `rounds` consensus
 /// rounds, waiting each round for the iterates of the neighbours that list this agent too;
 /// publish the fused map when due; if informed, wait for the leader's command of step t;
-/// control and integrate.
+/// control and integrate. The informed role changes hands only by a protocol::Handover
+/// (learned from the leader's commands and from poses, repeated in this agent's poses until it
+/// takes effect): from its step the agent giving the role stops following the leader, and the
+/// one taking it waits for the leader's command.
 ///
 /// Membership is the protocol's (protocol::Membership): a member this agent suspects is not
 /// waited for and is proposed to leave; agents asking to join are proposed to join. An agent
@@ -58,6 +61,8 @@ class AgentRunner {
   /// How often this agent gave way to a rival view: it was on the smaller side of a
   /// partition that healed (Membership::prevails), left and asked to join the other side.
   int rival_yields() const { return rival_yields_; }
+  /// The handovers of the informed role this agent knows of (late(): learned too late).
+  const protocol::Handovers& handovers() const { return handovers_; }
 
  private:
   bool advance();
@@ -69,11 +74,14 @@ class AgentRunner {
   bool rival_prevails(const protocol::Pose& p);
   void leave_swarm();
   void take_join_requests();
+  void take_handovers(core::Step t);
 
   AgentNode& node_;
   protocol::Bus& bus_;
   protocol::Schedule schedule_;
   protocol::Membership membership_;
+  protocol::Handovers handovers_;
+  bool taking_role_ = false;  ///< a handover gives us the role at this step: wait for the command
   Phase phase_ = Phase::pose;
   core::Step step_ = 0;
   int round_ = 0;

@@ -6,6 +6,7 @@
 #include "flockmap/core/consensus.hpp"
 #include "flockmap/core/measurement.hpp"
 #include "flockmap/core/types.hpp"
+#include "flockmap/protocol/handover.hpp"
 #include "flockmap/protocol/membership.hpp"
 
 /// The messages of the lock-step protocol, in core types. Every transport (the in-memory bus
@@ -27,6 +28,8 @@ struct Pose {
   /// knows of that are still to take effect (Membership::pending).
   std::vector<std::uint8_t> view;
   std::vector<ViewChange> changes;
+  /// The handovers of the informed role the sender knows of that take effect after `step`.
+  std::vector<Handover> handovers;
 };
 
 /// Each agent, every consensus round of a sensing step: its filter state at that round.
@@ -48,6 +51,9 @@ struct LeaderCommand {
   Step step = 0;
   Vec2 q = Vec2::Zero();
   Vec2 p = Vec2::Zero();
+  /// Every handover of the informed role decided and taking effect after `step`: the agent
+  /// giving its role stops following at its step, and repeats it in its poses.
+  std::vector<Handover> handovers;
 };
 
 /// An agent that received its first leader command at a selection step says so, so that

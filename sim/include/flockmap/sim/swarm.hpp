@@ -33,6 +33,8 @@ struct Fault {
                 ///< only each other, and the other agents, the leader and the monitor only
                 ///< each other (`agent` is not used). `group` must be a minority of the
                 ///< agents: the leader and the monitor stay with the majority
+    revoke,     ///< at its `step` the leader revokes the agent's informed role (if it holds it
+                ///< then): it hands the role over (LeaderRunner::revoke)
   };
   Kind kind = Kind::crash;
   core::AgentId agent = 0;
@@ -77,6 +79,7 @@ class InProcessSwarm {
   }
   const monitor::MonitorRunner& monitor_runner() const { return *monitor_runner_; }
   const leader::LeaderRunner& leader() const { return *leader_; }
+  leader::LeaderRunner& leader() { return *leader_; }
   const InMemoryHub& hub() const { return hub_; }
   InMemoryHub& hub() { return hub_; }
   const core::Grid& grid() const { return grid_; }
