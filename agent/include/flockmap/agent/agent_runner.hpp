@@ -20,12 +20,17 @@ namespace flockmap::agent {
 /// members) announcements are in; at a sensing step, measure and run `rounds` consensus
 /// rounds, waiting each round for the iterates of the neighbours that list this agent too;
 /// publish the fused map when due; if informed, wait for the leader's command of step t;
-/// control and integrate.
+/// control and integrate. The informed role changes hands only by a protocol::Handover
+/// (learned from the leader's commands and from poses, repeated in this agent's poses until it
+/// takes effect): from its step the agent giving the role stops following the leader, and the
+/// one taking it waits for the leader's command.
 ///
 /// Membership is the protocol's (protocol::Membership): a member this agent suspects is not
 /// waited for and is proposed to leave; agents asking to join are proposed to join. An agent
 /// that finds itself out of the agreed view (the others dropped it while it did not answer),
-/// or that starts as a joiner, asks to join and resumes at the step the swarm admits it.
+/// or that starts as a joiner, asks to join and resumes at the step the swarm admits it. When
+/// two sides each dropped the other (a partition that healed), the smaller one does so
+/// (Membership::prevails).
 class AgentRunner {
  public:
   enum class Phase { pose, poses, roles, iterates, command, joining, finished };
@@ -53,6 +58,11 @@ class AgentRunner {
   /// How often this agent was admitted into a running swarm, and the steps it was out of it.
   int joins() const { return joins_; }
   core::Step steps_out() const { return steps_out_; }
+  /// How often this agent gave way to a rival view: it was on the smaller side of a
+  /// partition that healed (Membership::prevails), left and asked to join the other side.
+  int rival_yields() const { return rival_yields_; }
+  /// The handovers of the informed role this agent knows of (late(): learned too late).
+  const protocol::Handovers& handovers() const { return handovers_; }
 
  private:
   bool advance();
@@ -61,13 +71,17 @@ class AgentRunner {
   void enter_command_phase();
   void publish_pose();
   bool dropped_by_others();
+  bool rival_prevails(const protocol::Pose& p);
   void leave_swarm();
   void take_join_requests();
+  void take_handovers(core::Step t);
 
   AgentNode& node_;
   protocol::Bus& bus_;
   protocol::Schedule schedule_;
   protocol::Membership membership_;
+  protocol::Handovers handovers_;
+  bool taking_role_ = false;  ///< a handover gives us the role at this step: wait for the command
   Phase phase_ = Phase::pose;
   core::Step step_ = 0;
   int round_ = 0;
@@ -79,6 +93,7 @@ class AgentRunner {
   core::Step left_step_ = 0;
   int joins_ = 0;
   core::Step steps_out_ = 0;
+  int rival_yields_ = 0;
 };
 
 const char* to_string(AgentRunner::Phase p);
