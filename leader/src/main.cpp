@@ -93,8 +93,13 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       if (from < 0) {
-        spdlog::error("--resume: the swarm's state did not come within {} s",
-                      c.loop.startup_seconds);
+        std::string missing;
+        for (core::AgentId a = 0; a < s.agents.count; ++a) {
+          if (bus.latest_pose(a) == nullptr) missing += (missing.empty() ? "" : ",") + std::to_string(a);
+        }
+        spdlog::error("--resume: the swarm's state did not come within {} s (no pose of agents "
+                      "[{}]; the monitor's latest map: step {})",
+                      c.loop.startup_seconds, missing, bus.monitor_step());
         return runtime::kExitIncomplete;
       }
       std::string ids;

@@ -6,7 +6,6 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <set>
 
 #include "flockmap/runtime/process.hpp"
 #include "flockmap/dds/topics.hpp"
@@ -165,39 +164,13 @@ int main(int argc, char** argv) {
     m["wall_seconds"] = checkpointer.wall_seconds();
     m["monitor_resumed_at"] = checkpointer.resumed_at();
     bus.receive();
-    // Losses and joins as the swarm agreed on them (the monitor's own failure detector may
-    // never have fired: it stops waiting for an agent once the leave is agreed).
+    // Losses and joins as the swarm agreed on them, with the reasons this process saw.
     std::map<core::AgentId, std::string> reasons;
     for (const auto& [agent, reason] : bus.losses()) reasons[agent] = reason;
-    nlohmann::json lost = nlohmann::json::array();
-    nlohmann::json joined = nlohmann::json::array();
-    std::set<core::AgentId> in;  // replayed: a second leave of an agent already out is no loss
-    for (core::AgentId a = 0; a < schedule.agents; ++a) in.insert(a);
-    for (const protocol::ViewChange& change : runner.membership().history()) {
-      if (change.effective >= schedule.steps) continue;  // agreed, but the run ended first
-      if (change.join ? !in.insert(change.agent).second : in.erase(change.agent) == 0) continue;
-      if (change.join) {
-        joined.push_back({{"agent", change.agent}, {"step", change.effective}});
-        continue;
-      }
-      const auto why = reasons.find(change.agent);
-      lost.push_back({{"agent", change.agent},
-                      {"reason", why != reasons.end()
-                                     ? why->second
-                                     : std::string("its peers stopped hearing it, and the "
-                                                   "swarm agreed that it had left")},
-                      {"step", change.effective}});
-    }
-    m["lost_agents"] = lost;
-    m["joined_agents"] = joined;
-    m["drops"] = lost.size();
+    m.update(monitor::membership_json(runner.membership().history(), schedule, reasons));
     m["membership_late_changes"] = runner.late();
     m["map_cells_by_agent"] = monitor::cells_by_agent(node.global_map());
-    nlohmann::json changes = nlohmann::json::array();
-    for (const auto& [step, ids] : journal.informed_changes()) {
-      changes.push_back({{"step", step}, {"informed", ids}});
-    }
-    m["informed_changes"] = changes;
+    m["informed_changes"] = monitor::informed_json(journal.informed_changes());
     nlohmann::json topics = nlohmann::json::object();
     std::uint64_t rejected = 0;
     for (const auto& [topic, k] : bus.counters()) {

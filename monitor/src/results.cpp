@@ -1,8 +1,9 @@
-#include <map>
 #include "flockmap/monitor/results.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 #include <stdexcept>
 #include <system_error>
 
@@ -148,6 +149,38 @@ void ResultsWriter::close() {
   if (trajectories_.fail() || series_.fail()) {
     throw std::runtime_error(dir_.string() + ": writing the per-step files failed");
   }
+}
+
+nlohmann::json membership_json(const std::set<protocol::ViewChange>& history,
+                               const protocol::Schedule& schedule,
+                               const std::map<core::AgentId, std::string>& reasons) {
+  nlohmann::json lost = nlohmann::json::array();
+  nlohmann::json joined = nlohmann::json::array();
+  std::set<core::AgentId> in;  // replayed: a second leave of an agent already out is no loss
+  for (core::AgentId a = 0; a < schedule.agents; ++a) in.insert(a);
+  for (const protocol::ViewChange& change : history) {
+    if (change.effective >= schedule.steps) continue;  // agreed, but the run ended first
+    if (change.join ? !in.insert(change.agent).second : in.erase(change.agent) == 0) continue;
+    if (change.join) {
+      joined.push_back({{"agent", change.agent}, {"step", change.effective}});
+      continue;
+    }
+    const auto why = reasons.find(change.agent);
+    lost.push_back({{"agent", change.agent},
+                    {"reason", why != reasons.end()
+                                   ? why->second
+                                   : std::string("its peers stopped hearing it, and the swarm "
+                                                 "agreed that it had left")},
+                    {"step", change.effective}});
+  }
+  const std::size_t drops = lost.size();
+  return {{"lost_agents", lost}, {"joined_agents", joined}, {"drops", drops}};
+}
+
+nlohmann::json informed_json(const std::vector<Journal::InformedChange>& changes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [step, ids] : changes) out.push_back({{"step", step}, {"informed", ids}});
+  return out;
 }
 
 nlohmann::json cells_by_agent(const core::GlobalMap& map) {

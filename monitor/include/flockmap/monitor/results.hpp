@@ -2,13 +2,18 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "flockmap/monitor/journal.hpp"
 #include "flockmap/monitor/monitor_node.hpp"
 #include "flockmap/monitor/monitor_runner.hpp"
+#include "flockmap/protocol/membership.hpp"
+#include "flockmap/protocol/schedule.hpp"
 #include "flockmap/scenario/scenario.hpp"
 
 namespace flockmap::monitor {
@@ -63,6 +68,17 @@ class ResultsWriter final : public StepSink {
 
 /// The metrics every run reports (the keys of the foundation issue), from the summary.
 nlohmann::json metrics_json(const scenario::Scenario& s, const RunSummary& summary);
+
+/// lost_agents, joined_agents and drops of metrics.json, from the membership changes the swarm
+/// agreed on (the monitor's own failure detector may never have fired: it stops waiting for
+/// an agent once its leave is agreed); `reasons`: why an agent was lost, where this process
+/// saw it.
+nlohmann::json membership_json(const std::set<protocol::ViewChange>& history,
+                               const protocol::Schedule& schedule,
+                               const std::map<core::AgentId, std::string>& reasons);
+
+/// informed_changes of metrics.json.
+nlohmann::json informed_json(const std::vector<Journal::InformedChange>& changes);
 
 /// {"agent id": cells of the global map whose estimate is that agent's}: who built the map.
 nlohmann::json cells_by_agent(const core::GlobalMap& map);
