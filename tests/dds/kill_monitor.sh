@@ -2,7 +2,8 @@
 # kill -9 of the monitor mid-run: flockmap run restarts it (--resume), the new monitor takes
 # up the run from its checkpoint and reads what came after from the swarm's histories (the
 # leader holds the swarm within reach of them meanwhile), and the run completes (exit 0) with
-# the results of flockmap sim, bit for bit: map, trajectories, series and metrics.
+# the results of flockmap sim, bit for bit: map, trajectories, series and metrics. Then the
+# same near the end of the run, when the others finish while the monitor is away.
 # usage (inside scripts/netns-run): kill_monitor.sh BIN_DIR SOURCE_DIR DOMAIN
 source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3
@@ -36,5 +37,26 @@ for k in rmse max_abs_error coverage centralized_rmse tracking_error_mean tracki
   connected_fraction mean_neighbours steps; do
   check "metrics.json's $k equals sim's" \
     test "$(json "$work/run/metrics.json" "repr(m['$k'])")" = "$(json "$work/sim/metrics.json" "repr(m['$k'])")"
+done
+
+# Near the end (step ~1470 of 1500): the agents and the leader finish while the monitor is
+# away; they stay until its final map is out, so the restarted one still reads their samples.
+"$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/end" --domain "$domain" --lease 2 \
+  --no-plots >"$work/end.out" 2>&1 &
+run=$!
+cleanup_pids+=($run)
+wait_for_steps "$work/end" 1000
+for _ in $(seq 1 400); do [[ $(wc -l <"$work/end/series.csv") -gt 1470 ]] && break; sleep 0.05; done
+check "near the end: the monitor is running" pkill -9 -f "flockmap-monitor --scenario $work/end/"
+timeout 150 tail --pid=$run -f /dev/null
+wait $run
+rc=$?
+grep -v "^step" "$work/end.out"
+check "near the end: the run completes with exit 0 (got $rc)" test $rc -eq 0
+((rc == 0)) || show_logs "$work/end"
+check "near the end: it restarted the monitor" \
+  test "$(json "$work/end/metrics.json" "m['monitor_restarts']")" = 1
+for f in map.csv trajectories.csv series.csv; do
+  check "near the end: $f is byte-identical to flockmap sim's" cmp "$work/end/$f" "$work/sim/$f"
 done
 finish
