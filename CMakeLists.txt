@@ -22,6 +22,22 @@ if(FLOCKMAP_WERROR)
 endif()
 add_library(flockmap::warnings ALIAS flockmap_warnings)
 
+# FLOCKMAP_SANITIZE=thread: every target of this project compiled and linked with
+# ThreadSanitizer, in a build tree of its own (scripts/build-tsan.sh: build-tsan/). Directory-wide
+# on purpose: a translation unit left out is a place TSan cannot see into. Only flockmap's own
+# code is instrumented; Debian's Fast DDS is not (tests/tsan/tsan.supp says what that costs).
+set(FLOCKMAP_SANITIZE "" CACHE STRING "Sanitizer for flockmap's own targets: empty or thread")
+set_property(CACHE FLOCKMAP_SANITIZE PROPERTY STRINGS "" thread)
+if(FLOCKMAP_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -g -O1)
+  add_link_options(-fsanitize=thread)
+  # The interceptor TSan lacks for Fast DDS's timed locks (the file says why), in every binary.
+  add_library(flockmap_tsan_clocklock SHARED tests/tsan/clocklock.cpp)
+  link_libraries(flockmap_tsan_clocklock)
+elseif(NOT FLOCKMAP_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "FLOCKMAP_SANITIZE must be empty or thread, not '${FLOCKMAP_SANITIZE}'")
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
