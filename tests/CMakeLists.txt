@@ -34,6 +34,11 @@ target_link_libraries(map_subscriber PRIVATE flockmap::wire)
 add_executable(chaos_publisher dds/chaos_publisher.cpp)
 target_link_libraries(chaos_publisher PRIVATE flockmap::dds flockmap::wire)
 set(FLOCKMAP_NETNS ${PROJECT_SOURCE_DIR}/scripts/netns-run)
+if(FLOCKMAP_SANITIZE STREQUAL "thread")
+  # Under ThreadSanitizer a report in any process of a test fails it (tsan/run.sh).
+  list(PREPEND FLOCKMAP_NETNS bash ${CMAKE_CURRENT_SOURCE_DIR}/tsan/run.sh
+       ${CMAKE_CURRENT_SOURCE_DIR}/tsan/tsan.supp)
+endif()
 set(FLOCKMAP_BIN $<TARGET_FILE_DIR:flockmap>)
 function(flockmap_add_dds_test name script)
   add_test(NAME ${name}
@@ -78,3 +83,19 @@ add_test(NAME live_view
                  ${PROJECT_SOURCE_DIR} 21)
 set_tests_properties(live_view PROPERTIES TIMEOUT 300 RESOURCE_LOCK dds LABELS dds
                                           FIXTURES_REQUIRED browser)
+
+# The ThreadSanitizer build (FLOCKMAP_SANITIZE=thread, scripts/build-tsan.sh) builds only what
+# these DDS tests need (target tsan_tests) and runs them (label tsan), every process
+# instrumented.
+if(FLOCKMAP_SANITIZE STREQUAL "thread")
+  # DdsBus constructed while a peer already publishes: only TSan can see what it looks for.
+  add_executable(bus_construct_race dds/bus_construct_race.cpp)
+  target_link_libraries(bus_construct_race PRIVATE flockmap::dds flockmap::wire flockmap::warnings)
+  flockmap_add_dds_test(dds_bus_construct_race bus_construct_race.sh 22
+                        $<TARGET_FILE:bus_construct_race> 20 200)
+  add_custom_target(tsan_tests DEPENDS flockmap flockmap-agent flockmap-leader flockmap-monitor
+                                       bus_construct_race)
+  set(FLOCKMAP_TSAN_TESTS dds_bus_construct_race)
+  set_property(TEST ${FLOCKMAP_TSAN_TESTS} APPEND PROPERTY LABELS tsan)
+  set_tests_properties(${FLOCKMAP_TSAN_TESTS} PROPERTIES TIMEOUT 600)
+endif()
