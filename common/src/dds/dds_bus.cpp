@@ -1,8 +1,9 @@
 #include "flockmap/dds/dds_bus.hpp"
 
 #include <algorithm>
-#include <functional>
 #include <chrono>
+#include <functional>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 
@@ -109,6 +110,23 @@ fdds::DataReaderQos reader_qos(const QosPlan& plan) {
   q.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
   return q;
 }
+
+// The type support fastddsgen generates for Fast DDS 2.9 computes an instance's key in buffers
+// of its own (m_keyBuffer, m_md5), and a participant has one such object per type: its writer
+// calls getKey() on the writing thread while its reader's history calls it on a DDS thread.
+// ThreadSanitizer caught the two filling the buffer at once (flockmap/config, in an agent),
+// which can give a sample another instance's handle. One at a time.
+template <class PubSub>
+class KeyLocked final : public PubSub {
+ public:
+  bool getKey(void* data, frtps::InstanceHandle_t* handle, bool force_md5) override {
+    std::lock_guard<std::mutex> held(mutex_);
+    return PubSub::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex mutex_;
+};
 
 }  // namespace
 
@@ -307,7 +325,7 @@ DdsBus::Impl::~Impl() {
 
 template <class PubSub>
 fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
-  fdds::TypeSupport type(new PubSub());
+  fdds::TypeSupport type(new KeyLocked<PubSub>());
   type->auto_fill_type_object(true);
   type->auto_fill_type_information(true);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
