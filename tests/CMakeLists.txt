@@ -85,8 +85,9 @@ set_tests_properties(live_view PROPERTIES TIMEOUT 300 RESOURCE_LOCK dds LABELS d
                                           FIXTURES_REQUIRED browser)
 
 # The ThreadSanitizer build (FLOCKMAP_SANITIZE=thread, scripts/build-tsan.sh) builds only what
-# these DDS tests need (target tsan_tests) and runs them (label tsan), every process
-# instrumented.
+# these DDS tests need (target tsan_tests) and scripts/test.sh runs them (label tsan), every
+# process instrumented; the README's testing section says why these. A lease of 20 s for the
+# run that must lose no one: slowed by TSan on a busy machine, a process missed the 4 s one.
 if(FLOCKMAP_SANITIZE STREQUAL "thread")
   # DdsBus constructed while a peer already publishes: only TSan can see what it looks for.
   add_executable(bus_construct_race dds/bus_construct_race.cpp)
@@ -95,7 +96,8 @@ if(FLOCKMAP_SANITIZE STREQUAL "thread")
                         $<TARGET_FILE:bus_construct_race> 20 200)
   add_custom_target(tsan_tests DEPENDS flockmap flockmap-agent flockmap-leader flockmap-monitor
                                        bus_construct_race)
-  set(FLOCKMAP_TSAN_TESTS dds_bus_construct_race)
+  set(FLOCKMAP_TSAN_TESTS dds_bus_construct_race dds_run_vs_sim dds_stop_cleanly)
   set_property(TEST ${FLOCKMAP_TSAN_TESTS} APPEND PROPERTY LABELS tsan)
   set_tests_properties(${FLOCKMAP_TSAN_TESTS} PROPERTIES TIMEOUT 600)
+  set_tests_properties(dds_run_vs_sim PROPERTIES ENVIRONMENT "FLOCKMAP_TEST_DDS_ARGS=--lease 20")
 endif()

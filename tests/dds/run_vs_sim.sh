@@ -2,12 +2,14 @@
 # `flockmap run` with 7 agent processes reproduces `flockmap sim` bit for bit, loses no one,
 # and the leader's samples reach the informed agents' DataReaders and no other agent's.
 # usage (inside scripts/netns-run): run_vs_sim.sh BIN_DIR SOURCE_DIR DOMAIN
+# FLOCKMAP_TEST_DDS_ARGS: more arguments to flockmap run (the ThreadSanitizer run's longer lease).
 source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3
 steps=600
 short_scenario "$src" $steps "$work/s.yaml" || exit 1
 
-"$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/run" --domain "$domain" >"$work/run.out" 2>&1
+"$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/run" --domain "$domain" \
+  ${FLOCKMAP_TEST_DDS_ARGS:-} >"$work/run.out" 2>&1
 rc=$?
 cat "$work/run.out"
 check "flockmap run exits 0" test $rc -eq 0
@@ -34,7 +36,7 @@ done
 sed -E 's/^  estimate_every: .*/  estimate_every: 25/' "$work/s.yaml" >"$work/e25.yaml"
 sed -i -E "s/^  steps: $steps/  steps: 300/" "$work/e25.yaml"
 timeout 120 "$bin/flockmap" run --scenario "$work/e25.yaml" --out "$work/run25" --domain "$domain" \
-  --no-plots >"$work/run25.out" 2>&1
+  --no-plots ${FLOCKMAP_TEST_DDS_ARGS:-} >"$work/run25.out" 2>&1
 rc=$?
 check "estimate_every 25: flockmap run exits 0" test $rc -eq 0
 ((rc == 0)) || show_logs "$work/run25"
