@@ -39,15 +39,23 @@ for k in rmse max_abs_error coverage centralized_rmse tracking_error_mean tracki
     test "$(json "$work/run/metrics.json" "repr(m['$k'])")" = "$(json "$work/sim/metrics.json" "repr(m['$k'])")"
 done
 
-# Near the end (step ~1470 of 1500): the agents and the leader finish while the monitor is
-# away; they stay until its final map is out, so the restarted one still reads their samples.
+# Near the end: the monitor is stopped at step 1440 or later (its last checkpoint), the swarm,
+# held only monitor_lag (60) steps ahead of it, finishes meanwhile, and only then is the
+# monitor killed: the agents and the leader stay until its final map is out, so the restarted
+# one still reads their samples. (Before the restarted process was given a fresh shared-memory
+# port, it received nothing here: 3 of 3 runs ended incomplete.)
 "$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/end" --domain "$domain" --lease 2 \
   --no-plots >"$work/end.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
 wait_for_steps "$work/end" 1000
-for _ in $(seq 1 400); do [[ $(wc -l <"$work/end/series.csv") -gt 1470 ]] && break; sleep 0.05; done
-check "near the end: the monitor is running" pkill -9 -f "flockmap-monitor --scenario $work/end/"
+for _ in $(seq 1 3000); do [[ $(wc -l <"$work/end/series.csv") -gt 1440 ]] && break; sleep 0.01; done
+check "near the end: the monitor is running" pkill -STOP -f "flockmap-monitor --scenario $work/end/"
+finished() { grep -l "finished; keeping" "$work"/end/logs/{agent-*,leader}.log 2>/dev/null | wc -l; }
+for _ in $(seq 1 300); do (($(finished) == 8)) && break; sleep 0.1; done
+check "near the end: the swarm finished while the monitor was stopped ($(finished) of 8)" \
+  test "$(finished)" = 8
+pkill -KILL -f "flockmap-monitor --scenario $work/end/"
 timeout 150 tail --pid=$run -f /dev/null
 wait $run
 rc=$?

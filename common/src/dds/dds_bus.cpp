@@ -151,6 +151,23 @@ struct Delivery {
 template <class Wire>
 using Convert = std::function<Delivery(const Wire&)>;
 
+std::string prefix_text(const frtps::GuidPrefix_t& p) {
+  std::ostringstream o;
+  o << p;
+  return o.str();
+}
+
+const char* describe_status(frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS s) {
+  using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  switch (s) {
+    case S::DISCOVERED_PARTICIPANT: return "discovered";
+    case S::CHANGED_QOS_PARTICIPANT: return "changed its QoS";
+    case S::REMOVED_PARTICIPANT: return "removed";
+    case S::DROPPED_PARTICIPANT: return "dropped (lease expired)";
+  }
+  return "?";
+}
+
 core::AgentId claimed(const std::vector<protocol::Pose>& track) {
   return track.empty() ? -1 : track.front().agent;
 }
@@ -261,6 +278,7 @@ class DdsBus::Impl {
                       frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status,
                       const std::vector<std::uint8_t>& user_data) {
     using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    spdlog::debug("participant {} ({}): {}", name, prefix_text(prefix), describe_status(status));
     if (status == S::DISCOVERED_PARTICIPANT) {
       // A flockmap process of another protocol version is never heard: its samples would
       // not mean what ours do. (One that announces nothing, a tool, is judged by its samples.)

@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
@@ -51,6 +52,29 @@ bool split_host_port(const std::string& s, std::string& host, std::uint32_t& por
   return is_ipv4(host);
 }
 
+// Fast DDS's well-known ports (RTPS 9.6.1.1 defaults): PB + DG * domain + d3 + PG * id.
+constexpr int kPortBase = 7400, kDomainGain = 250, kParticipantGain = 2, kUserUnicast = 11;
+constexpr int kMaxParticipantId = 119;  // the ids whose ports stay within the domain's range
+
+}  // namespace
+
+int fresh_participant_id(int domain, const std::string& shm_dir) {
+  for (int id = 0; id <= kMaxParticipantId; ++id) {
+    const std::string port =
+        std::to_string(kPortBase + kDomainGain * domain + kUserUnicast + kParticipantGain * id);
+    bool used = false;
+    for (const std::string& f : {"fastrtps_port" + port, "fastrtps_port" + port + "_el",
+                                 "sem.fastrtps_port" + port + "_mutex"}) {
+      std::error_code ec;
+      if (std::filesystem::exists(std::filesystem::path(shm_dir) / f, ec)) used = true;
+    }
+    if (!used) return id;
+  }
+  return -1;
+}
+
+namespace {
+
 eprosima::fastrtps::Duration_t seconds(double s) {
   const auto whole = static_cast<std::int32_t>(s);
   return eprosima::fastrtps::Duration_t(whole, static_cast<std::uint32_t>((s - whole) * 1e9));
@@ -94,10 +118,21 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
     qos = factory->get_default_participant_qos();
   } else {
     qos.transport().use_builtin_transports = false;
+    int participant_id = -1;  // Fast DDS's choice
     if (o.profile == "localhost") {
       // Shared memory only where every peer is on this computer; across hosts it cannot
       // help, and on hosts that share one kernel (containers, network namespaces) it would
       // bypass the network being configured.
+      //
+      // Fast DDS 2.9.1 gives every process participant id 0 and moves its ports up until
+      // they are free, and it takes over the shared-memory port of a process that died: it
+      // unlinks that segment and creates it again. The peers that wrote to the dead process
+      // keep the old segment mapped (2.9.1 never drops a cached output port; fixed upstream
+      // in 2.9.2, eProsima/Fast-DDS#3712), so nothing they send the new process arrives:
+      // measured here, a monitor restarted after the swarm went quiet received not one
+      // sample. So a process takes the lowest id whose port has left no trace in /dev/shm
+      // (a run cleans its segments when it ends).
+      participant_id = fresh_participant_id(o.domain, "/dev/shm");
       auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
       if (o.shm_segment_size > 0) shm->segment_size(o.shm_segment_size);
       qos.transport().user_transports.push_back(shm);
@@ -139,8 +174,12 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       server.metatrafficUnicastLocatorList.push_back(udp_locator(host, port));
       builtin.discovery_config.m_DiscoveryServers.push_back(server);
     }
-    udp->maxInitialPeersRange = static_cast<std::uint32_t>(std::max(4, o.participants + 4));
+    // Unicast discovery probes the ports of the ids from 0 up: beyond our own too, for
+    // the processes that come after us.
+    udp->maxInitialPeersRange =
+        static_cast<std::uint32_t>(std::max(4, o.participants + 4 + std::max(0, participant_id)));
     qos.transport().user_transports.push_back(udp);
+    qos.wire_protocol().participant_id = participant_id;
   }
   qos.name(name);
 
