@@ -12,6 +12,8 @@ flockmap_add_test(test_membership sim/test_membership.cpp flockmap::sim)
 flockmap_add_test(test_faults sim/test_faults.cpp flockmap::sim)
 flockmap_add_test(test_membership_rule protocol/test_membership_rule.cpp flockmap::protocol)
 flockmap_add_test(test_convert dds/test_convert.cpp flockmap::dds)
+flockmap_add_test(test_participant_id dds/test_participant_id.cpp flockmap::dds)
+flockmap_add_test(test_work_done runtime/test_work_done.cpp flockmap::runtime)
 flockmap_add_test(test_flock_settle sim/test_flock_settle.cpp flockmap::scenario)
 
 # Command-line and scenario errors, through the real binary.
@@ -67,10 +69,6 @@ flockmap_add_dds_test(dds_join_running join_running.sh 18)
 flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
 flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
 flockmap_add_dds_test(dds_kill_monitor kill_monitor.sh 22)
-# Not yet reliable under load (failed 2 of 7 runs with the machine busy: the restarted leader's
-# take-over races the lost one's lease); scripts/test.sh leaves the label `unstable` out until
-# it is. Run it with: ctest --test-dir build -L unstable
-set_tests_properties(dds_kill_leader PROPERTIES LABELS "dds;unstable")
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
