@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
         spdlog::error("--resume: the swarm's state did not come within {} s (no pose of agents "
                       "[{}]; the monitor's latest map: step {})",
                       c.loop.startup_seconds, missing, bus.monitor_step());
-        return runtime::kExitIncomplete;
+        return runtime::work_done(runtime::kExitIncomplete, "flockmap-leader");
       }
       std::string ids;
       for (core::AgentId a : informed) ids += (ids.empty() ? "" : ",") + std::to_string(a);

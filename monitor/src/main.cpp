@@ -192,6 +192,6 @@ int main(int argc, char** argv) {
     std::filesystem::remove(std::filesystem::path(dir) / "checkpoint.json", ignored);
     std::printf("done dir=%s\n", dir.c_str());
     std::fflush(stdout);
-    return runtime::kExitOk;
+    return runtime::work_done(runtime::kExitOk, "flockmap-monitor");
   });
 }

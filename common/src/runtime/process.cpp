@@ -1,7 +1,9 @@
 #include "flockmap/runtime/process.hpp"
 
 #include <sys/resource.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -9,6 +11,7 @@
 #include <fstream>
 #include <thread>
 
+#include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -27,6 +30,7 @@ void init_logging(const std::string& name) {
   auto logger = spdlog::stderr_logger_mt(name);
   logger->set_pattern("%H:%M:%S.%e %n %l: %v");
   spdlog::set_default_logger(logger);
+  spdlog::cfg::load_env_levels();  // SPDLOG_LEVEL=debug: discovery events and more
 }
 
 ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso) {
@@ -105,19 +109,46 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   if (!f) spdlog::error("cannot write {}", path);
 }
 
+namespace {
+// What the abort handler needs, set before it is installed (a handler may only write and exit).
+std::atomic<int> g_done_status{-1};
+char g_done_line[256];
+std::size_t g_done_length = 0;
+
+extern "C" void on_abort_after_work(int /*sig*/) {
+  (void)!write(STDERR_FILENO, g_done_line, g_done_length);
+  _exit(g_done_status.load());
+}
+}  // namespace
+
+int work_done(int status, const std::string& who) {
+  if (g_done_status.load() >= 0) return status;  // already recorded
+  const int n = std::snprintf(g_done_line, sizeof g_done_line,
+                              "%s: aborted inside Fast DDS after its work was done (a known "
+                              "race of Fast DDS 2.9.1 when peers leave); exit status %d\n",
+                              who.c_str(), status);
+  g_done_length = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), sizeof g_done_line - 1);
+  g_done_status.store(status);
+  struct sigaction sa {};
+  sa.sa_handler = on_abort_after_work;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGABRT, &sa, nullptr);
+  return status;
+}
+
 int exit_status(dds::LoopResult r, const std::string& who, const dds::LoopStats& stats) {
   if (r == dds::LoopResult::refused) {
     std::fprintf(stderr, "%s: bad input: %s\n", who.c_str(), stats.refused.c_str());
     spdlog::error("{} refused to start: {}", who, stats.refused);
-    return kExitBadInput;
+    return work_done(kExitBadInput, who);
   }
   return exit_status(r, who);
 }
 
 int exit_status(dds::LoopResult r, const std::string& who) {
-  if (r == dds::LoopResult::finished) return kExitOk;
+  if (r == dds::LoopResult::finished) return work_done(kExitOk, who);
   spdlog::error("{} stopped: {}", who, dds::describe(r));
-  return kExitIncomplete;
+  return work_done(kExitIncomplete, who);
 }
 
 }  // namespace flockmap::runtime

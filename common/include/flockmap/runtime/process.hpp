@@ -38,7 +38,16 @@ void wait_until_gone(dds::DdsBus& bus, dds::Role role, double lease_seconds,
 void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats& stats,
                  dds::LoopResult result);
 
-/// Prints why a loop ended (if it did not finish) and returns the exit status.
+/// Records `status` as this process's exit status, its work done (results written, samples
+/// acknowledged or given up on), and returns it. From then on an abort ends the process with
+/// that status and a line on stderr that says so, instead of a crash: Fast DDS 2.9.1 can abort
+/// in its participant lease timer while peers leave at the end of a run (the timer reads the
+/// proxy of a peer whose removal has just cleared it, and
+/// PDP::check_remote_participant_liveliness asserts; seen in a two-host run at load 10).
+/// `who` names the process in that line.
+int work_done(int status, const std::string& who);
+
+/// Prints why a loop ended (if it did not finish) and returns the exit status (work_done).
 int exit_status(dds::LoopResult r, const std::string& who);
 /// The same, with the reason a process refused to start (bad input: exit 2).
 int exit_status(dds::LoopResult r, const std::string& who, const dds::LoopStats& stats);
