@@ -67,6 +67,20 @@ std::string describe_status(int status) {
   return "ended";
 }
 
+// Whether the monitor's results in `out` are whole: it writes metrics.json last, then
+// removes its checkpoint (a monitor lost before that is restarted from the checkpoint).
+bool complete_results(const fs::path& out) {
+  if (fs::exists(out / "checkpoint.json")) return false;
+  std::ifstream f(out / "metrics.json");
+  try {
+    nlohmann::json m;
+    f >> m;
+    return m.is_object() && m.value("status", "") == "complete";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 // Starts `argv` with stdout to `out_fd` (or a log) and stderr to `log`, in its own process
 // group (a Ctrl-C reaches the launcher, which stops everyone in order) and asked to die with
 // the launcher (no orphans if the launcher is killed).
@@ -372,7 +386,16 @@ int run_swarm(const RunOptions& o) {
           continue;
         }
         monitor_done = true;
-        if (bad) {
+        if (lost && complete_results(out)) {
+          // It was lost after it had written every result and removed its checkpoint:
+          // nothing is missing.
+          monitor_losses.push_back(describe_status(*c.status) + ", after its results were complete");
+          if (!o.quiet) {
+            std::cerr << (tty ? "\n" : "") << "flockmap run: the monitor was lost ("
+                      << describe_status(*c.status) << ") after it had written its complete "
+                      << "results\n";
+          }
+        } else if (bad) {
           bad_input = true;  // for instance --http could not listen; monitor.log says why
           failure = "the monitor rejected its input";
         } else if (!ok) {
