@@ -49,6 +49,7 @@ add_library(flockmap::protocol ALIAS flockmap_protocol)
 add_library(flockmap_dds
   src/dds/convert.cpp
   src/dds/dds_bus.cpp
+  src/dds/bus_impl.cpp
   src/dds/name_binding.cpp
   src/dds/participant.cpp
   src/dds/peers.cpp

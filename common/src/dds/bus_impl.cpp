@@ -1,0 +1,247 @@
+#include "bus_impl.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "flockmap/dds/participant.hpp"
+#include "flockmapPubSubTypes.h"
+#include "flockmapTypeObject.h"
+#include "recipient_filter.hpp"
+
+namespace flockmap::dds {
+
+namespace detail {
+// The agent id in a participant name "flockmap-agent-K", or -1.
+core::AgentId agent_of(const std::string& name) {
+  static const std::string prefix = "flockmap-agent-";
+  if (name.compare(0, prefix.size(), prefix) != 0) return -1;
+  const std::string digits = name.substr(prefix.size());
+  if (digits.empty() || digits.size() > 9 ||
+      digits.find_first_not_of("0123456789") != std::string::npos) {
+    return -1;
+  }
+  return static_cast<core::AgentId>(std::stol(digits));
+}
+
+fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
+  q.durability().kind =
+      plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = plan.depth;
+  q.resource_limits().max_instances = plan.writer_instances;
+  q.resource_limits().max_samples_per_instance = plan.depth;
+  // One depth more than the instances can hold: Fast DDS checks "history full" (and then
+  // blocks up to max_blocking_time for acknowledgements, and fails) before KEEP_LAST gets to
+  // replace an instance's oldest sample. With the headroom it never blocks.
+  q.resource_limits().max_samples = (plan.writer_instances + 1) * plan.depth;
+  q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
+  q.endpoint().history_memory_policy = frtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  // A lost fragment must not stall a lock-step round for the default 3 s.
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
+  q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  q.writer_resource_limits().reader_filters_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 8,
+                                                         1);
+  q.writer_resource_limits().matched_subscriber_allocation =
+      eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 16,
+                                                         1);
+  return q;
+}
+
+fdds::DataReaderQos reader_qos(const QosPlan& plan) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind =
+      plan.transient_local ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = plan.depth;
+  q.resource_limits().max_instances = plan.reader_instances;
+  q.resource_limits().max_samples_per_instance = plan.depth;
+  q.resource_limits().max_samples = (plan.reader_instances + 1) * plan.depth;
+  q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
+  q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  return q;
+}
+
+}  // namespace detail
+
+namespace {
+
+// The type support fastddsgen generates for Fast DDS 2.9 computes an instance's key in buffers
+// of its own (m_keyBuffer, m_md5), and a participant has one such object per type: its writer
+// calls getKey() on the writing thread while its reader's history calls it on a DDS thread.
+// ThreadSanitizer caught the two filling the buffer at once (flockmap/config, in an agent),
+// which can give a sample another instance's handle. One at a time.
+template <class PubSub>
+class KeyLocked final : public PubSub {
+ public:
+  bool getKey(void* data, frtps::InstanceHandle_t* handle, bool force_md5) override {
+    std::lock_guard<std::mutex> held(mutex_);
+    return PubSub::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex mutex_;
+};
+
+std::string prefix_text(const frtps::GuidPrefix_t& p) {
+  std::ostringstream o;
+  o << p;
+  return o.str();
+}
+
+const char* describe_status(frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS s) {
+  using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  switch (s) {
+    case S::DISCOVERED_PARTICIPANT: return "discovered";
+    case S::CHANGED_QOS_PARTICIPANT: return "changed its QoS";
+    case S::REMOVED_PARTICIPANT: return "removed";
+    case S::DROPPED_PARTICIPANT: return "dropped (lease expired)";
+  }
+  return "?";
+}
+
+}  // namespace
+
+DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
+    : bus_(bus), participant_listener_(*this) {
+  registerflockmapTypes();  // type objects, announced in discovery for tools
+  own_name_ = participant_name(bus.role_, bus.id_);
+  participant_ = create_participant(options, own_name_, &participant_listener_);
+  own_prefix_ = participant_->guid().guidPrefix;
+  register_recipient_filter(participant_);  // the agents' readers and the leader's writer
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw std::runtime_error("could not create the DDS publisher or subscriber");
+  }
+  topic<wire::PosePubSubType>(kPoseTopic);
+  topic<wire::PoseTrackPubSubType>(kTrackTopic);
+  topic<wire::IteratePubSubType>(kConsensusTopic);
+  topic<wire::LeaderCommandPubSubType>(kLeaderTopic);
+  topic<wire::RoleAnnouncementPubSubType>(kRoleTopic);
+  topic<wire::LeaderStatePubSubType>(kLeaderStateTopic);
+  topic<wire::MeasurementReportPubSubType>(kMeasurementTopic);
+  topic<wire::EstimateReportPubSubType>(kEstimateTopic);
+  topic<wire::GlobalMapPubSubType>(kMapTopic);
+  topic<wire::ProcessConfigPubSubType>(kConfigTopic);
+}
+
+DdsBus::Impl::~Impl() {
+  // Let what was written reach its readers before the participant goes (the last estimates
+  // matter to the monitor), but never wait long for a reader that is gone.
+  for (auto& [name, w] : writers_)
+    w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  destroy_participant(participant_);
+}
+
+template <class PubSub>
+fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
+  fdds::TypeSupport type(new KeyLocked<PubSub>());
+  type->auto_fill_type_object(true);
+  type->auto_fill_type_information(true);
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("could not register the DDS type of " + name);
+  }
+  fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("could not create the DDS topic " + name);
+  topics_[name] = t;
+  return t;
+}
+
+void DdsBus::Impl::add_writer(const std::string& topic_name) {
+  const QosPlan plan = qos_plan(topic_name, bus_.limits_);
+  fdds::DataWriter* w =
+      publisher_->create_datawriter(topics_.at(topic_name), writer_qos(plan, bus_.limits_.agents));
+  if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
+  writers_[topic_name] = w;
+}
+
+void DdsBus::Impl::renew_endpoints() {
+  // How many peers each endpoint had: the new ones are awaited until they have as many (or
+  // 3 s passed), since a peer writer keeps only its last few samples for a reader that
+  // matches late, and the swarm runs hundreds of steps a second.
+  std::vector<int> readers_had, writers_had;
+  for (auto& r : readers_) {
+    fdds::SubscriptionMatchedStatus st;
+    r.reader->get_subscription_matched_status(st);
+    readers_had.push_back(st.current_count);
+  }
+  for (auto& [name, w] : writers_) {
+    fdds::PublicationMatchedStatus st;
+    w->get_publication_matched_status(st);
+    writers_had.push_back(st.current_count);
+  }
+  for (auto& [name, w] : writers_) {
+    const fdds::DataWriterQos qos = w->get_qos();
+    fdds::Topic* t = w->get_topic();
+    publisher_->delete_datawriter(w);
+    w = publisher_->create_datawriter(t, qos);
+    if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + name + " again");
+  }
+  for (auto& r : readers_) {
+    subscriber_->delete_datareader(r.reader);
+    r.reader = subscriber_->create_datareader(r.description, r.qos, r.listener,
+                                              fdds::StatusMask::data_available());
+    if (r.reader == nullptr) throw std::runtime_error("could not create a DDS reader again");
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (std::chrono::steady_clock::now() < deadline) {
+    bool all = true;
+    std::size_t i = 0;
+    for (auto& r : readers_) {
+      fdds::SubscriptionMatchedStatus st;
+      r.reader->get_subscription_matched_status(st);
+      all = all && st.current_count >= readers_had[i++];
+    }
+    i = 0;
+    for (auto& [name, w] : writers_) {
+      fdds::PublicationMatchedStatus st;
+      w->get_publication_matched_status(st);
+      all = all && st.current_count >= writers_had[i++];
+    }
+    if (all) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void DdsBus::Impl::on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
+                    frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status,
+                    const std::vector<std::uint8_t>& user_data) {
+  using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+  spdlog::debug("participant {} ({}): {}", name, prefix_text(prefix), describe_status(status));
+  if (status == S::DISCOVERED_PARTICIPANT) {
+    // A flockmap process of another protocol version is never heard: its samples would
+    // not mean what ours do. (One that announces nothing, a tool, is judged by its samples.)
+    std::uint32_t protocol = 0;
+    std::uint64_t hash = 0;
+    if (parse_participant_user_data(user_data, protocol, hash) &&
+        protocol != wire::PROTOCOL_VERSION) {
+      if (other_versions_.insert(name).second) {
+        spdlog::error("{} speaks protocol version {}, this process version {}: everything it "
+                      "sends is refused",
+                      name, protocol, wire::PROTOCOL_VERSION);
+      }
+      return;
+    }
+    names_.discovered(name, prefix, agent_of(name));
+    bus_.on_participant(name, true);
+  } else if (status == S::REMOVED_PARTICIPANT || status == S::DROPPED_PARTICIPANT) {
+    const auto left = names_.left(name, prefix, agent_of(name));
+    if (left.bound) bus_.on_participant_left(name, status == S::DROPPED_PARTICIPANT);
+    if (left.taken_over) bus_.on_participant(name, true);
+  }
+  ++bus_.events_;
+}
+
+}  // namespace flockmap::dds

@@ -1,0 +1,252 @@
+#pragma once
+
+// DdsBus's Fast DDS side: the participant, topics, readers and writers, and what a listener
+// thread hands to the owner's thread. Private to the bus (dds_bus.cpp and bus_impl.cpp): what
+// each topic's samples mean, and the inbox and mailbox, are in dds_bus.cpp.
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include "flockmap/dds/dds_bus.hpp"
+#include "flockmap/dds/topics.hpp"
+#include "name_binding.hpp"
+
+namespace flockmap::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+
+namespace detail {
+// The agent id in a participant name "flockmap-agent-K", or -1.
+core::AgentId agent_of(const std::string& name);
+
+// With max_blocking_time 1 s: about as long as a dead reader's lease (DdsOptions).
+inline constexpr int kWriteAttempts = 30;
+
+/// Every topic is reliable and keep-last, sized by its QosPlan (topics.hpp).
+fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents);
+fdds::DataReaderQos reader_qos(const QosPlan& plan);
+
+/// What a listener thread hands to the owner's thread (see DdsBus::enqueue): a sample that it
+/// converted and checked on its own (from_wire), to be applied once the sender is known;
+/// `apply` returns "" or why the sample was refused. `agent` is who the sample says it is
+/// from (-1: not an agent's), used only to decide whether to wake the owner.
+using Apply = std::function<std::string(const Sender&)>;
+struct Delivery {
+  Apply apply;
+  core::AgentId agent = -1;
+};
+template <class Wire>
+using Convert = std::function<Delivery(const Wire&)>;
+
+inline core::AgentId claimed(const std::vector<protocol::Pose>& track) {
+  return track.empty() ? -1 : track.front().agent;
+}
+template <class Msg>
+auto claimed(const Msg& m) -> decltype(m.agent) {
+  return m.agent;
+}
+inline core::AgentId claimed(const protocol::LeaderCommand& /*m*/) { return -1; }
+inline core::AgentId claimed(const protocol::LeaderState& /*m*/) { return -1; }
+
+// A sample of message type Msg: from_wire on the listener's thread, then `then(m, sender)` on
+// the owner's.
+template <class Msg, class Wire, class Then>
+Convert<Wire> checked(const Limits& limits, Then then) {
+  return [limits, then](const Wire& w) -> Delivery {
+    Msg m;
+    std::string why = from_wire(w, limits, m);
+    if (!why.empty()) return {[why](const Sender&) { return why; }, -1};
+    const core::AgentId agent = claimed(m);
+    return {[then, m = std::move(m)](const Sender& sender) mutable { return then(m, sender); },
+            agent};
+  };
+}
+}  // namespace detail
+
+using detail::agent_of;
+using detail::Apply;
+using detail::Convert;
+using detail::Delivery;
+using detail::kWriteAttempts;
+using detail::reader_qos;
+using detail::Sender;
+using detail::writer_qos;
+
+class DdsBus::Impl {
+ public:
+  Impl(DdsBus& bus, const DdsOptions& options);
+  ~Impl();
+
+  template <class Wire>
+  void write(const std::string& topic, const Wire& w);
+  void count_bytes(const std::string& topic, std::size_t bytes) {
+    bus_.counters_.at(topic).bytes_sent += bytes;
+  }
+  // Converts and writes, through one wire object per type and thread (see to_wire()).
+  template <class Msg>
+  void send(const std::string& topic, const Msg& m) {
+    using Wire = typename WireOf<Msg>::type;
+    static thread_local Wire w;
+    to_wire(m, w);
+    count_bytes(topic, Wire::getCdrSerializedSize(w) + 4);
+    write(topic, w);
+  }
+
+  // Typed reader: takes every sample and converts it on the DDS thread, and hands it to the
+  // owner's thread (the bus's inbox), which applies it knowing who sent it.
+  template <class Wire>
+  class Reader final : public fdds::DataReaderListener {
+   public:
+    Reader(Impl& impl, std::string topic, Convert<Wire> convert)
+        : impl_(impl), topic_(std::move(topic)), convert_(std::move(convert)) {}
+    void on_data_available(fdds::DataReader* reader) override {
+      // One object per type and thread, reused: see to_wire().
+      static thread_local Wire w;
+      fdds::SampleInfo info;
+      while (reader->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        const auto prefix = info.sample_identity.writer_guid().guidPrefix;
+        if (prefix == impl_.own_prefix_) continue;  // already in the mailbox (see post())
+        Delivery d = convert_(w);
+        impl_.bus_.enqueue(
+            [&impl = impl_, topic = &topic_, prefix, apply = std::move(d.apply)] {
+              impl.deliver(*topic, prefix, apply);
+            },
+            d.agent);
+      }
+    }
+
+   private:
+    Impl& impl_;
+    const std::string topic_;
+    Convert<Wire> convert_;
+  };
+
+  // On the owner's thread: a sample from the participant of `prefix`.
+  void deliver(const std::string& topic, const frtps::GuidPrefix_t& prefix, const Apply& apply) {
+    const Sender& sender = sender_of(prefix);
+    ++bus_.counters_.at(topic).received;
+    const std::string why = apply(sender);
+    if (!why.empty()) {
+      bus_.note_rejected(topic, why);  // changes nothing a runner waits for
+    } else {
+      bus_.on_accepted(sender.agent);
+    }
+  }
+
+  class ParticipantListener final : public fdds::DomainParticipantListener {
+   public:
+    explicit ParticipantListener(Impl& impl) : impl_(impl) {}
+    void on_participant_discovery(fdds::DomainParticipant* /*p*/,
+                                  frtps::ParticipantDiscoveryInfo&& info) override {
+      std::vector<std::uint8_t> user_data(info.info.m_userData.begin(), info.info.m_userData.end());
+      impl_.bus_.enqueue(
+          [&impl = impl_, name = info.info.m_participantName.to_string(),
+           prefix = info.info.m_guid.guidPrefix, status = info.status,
+           user_data = std::move(user_data)] { impl.on_participant(name, prefix, status, user_data); },
+          -1);
+    }
+
+   private:
+    Impl& impl_;
+  };
+
+  // On the owner's thread: a participant discovered, or gone.
+  void on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
+                      frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status,
+                      const std::vector<std::uint8_t>& user_data);
+
+  const Sender& sender_of(const frtps::GuidPrefix_t& prefix) const {
+    return names_.sender_of(prefix);
+  }
+
+  template <class PubSub>
+  fdds::Topic* topic(const std::string& name);
+  template <class Wire>
+  void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
+                  Convert<Wire> convert);
+  void add_writer(const std::string& topic_name);
+
+  DdsBus& bus_;
+  ParticipantListener participant_listener_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, fdds::DataWriter*> writers_;
+  std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners_;
+  /// Every reader with what it takes to create it again (renew_endpoints()).
+  struct ReaderEntry {
+    fdds::TopicDescription* description;
+    fdds::DataReaderQos qos;
+    fdds::DataReaderListener* listener;
+    fdds::DataReader* reader;
+  };
+  std::vector<ReaderEntry> readers_;
+
+  /// Deletes and creates again every reader and writer of this participant: new endpoints,
+  /// matched afresh by everyone. A process that was paused past its lease comes back with
+  /// reliable state its peers have forgotten (they dropped it and matched it again; it did
+  /// not): measured here, its samples then stopped reaching some of them for good.
+  void renew_endpoints();
+  detail::NameBinding names_;
+  std::set<std::string> other_versions_;  ///< participants refused for their protocol version
+  std::string own_name_;
+  frtps::GuidPrefix_t own_prefix_;
+};
+
+template <class Wire>
+void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescription* description,
+                              Convert<Wire> convert) {
+  auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(convert));
+  const QosPlan plan = qos_plan(topic_name, bus_.limits_);
+  const fdds::DataReaderQos qos = reader_qos(plan);
+  fdds::DataReader* r = subscriber_->create_datareader(description, qos, listener.get(),
+                                                       fdds::StatusMask::data_available());
+  if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);
+  readers_.push_back({description, qos, listener.get(), r});
+  listeners_.push_back(std::move(listener));
+}
+
+template <class Wire>
+void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
+  const auto it = writers_.find(topic);
+  if (it == writers_.end()) throw std::logic_error("this process does not write " + topic);
+  // Fast DDS 2.9: write(void*) returns a bool. It fails when the writer cannot take the
+  // sample within max_blocking_time, for instance while a reader that died (kill -9) still
+  // counts as matched until its lease runs out. A lost sample would stall the lock-step
+  // swarm, so try again for a while; say so if it never goes through.
+  // write() takes a void* but only reads the sample.
+  void* sample = const_cast<Wire*>(&w);
+  for (int attempt = 1; !it->second->write(sample); ++attempt) {
+    if (attempt == 1) spdlog::warn("writing a sample on {} is blocked; retrying", topic);
+    if (attempt >= kWriteAttempts) {
+      spdlog::error("writing a sample on {} failed {} times; it is lost", topic, attempt);
+      return;
+    }
+  }
+}
+
+}  // namespace flockmap::dds
