@@ -1,5 +1,6 @@
 #include "flockmap/sim/in_memory_bus.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -45,8 +46,15 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
 
   const protocol::Pose* pose(core::AgentId a, core::Step s) override { return box().pose(a, s); }
   const protocol::Pose* latest_pose(core::AgentId a) override { return box().latest_pose(a); }
+  // An iterate reaches only the agents it names (its sender's neighbours of the step), as
+  // over DDS, where a writer-side filter never sends it to anyone else.
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override {
-    return box().iterate(a, s, round);
+    const protocol::Iterate* it = box().iterate(a, s, round);
+    if (it == nullptr || !self_ ||
+        std::binary_search(it->neighbours.begin(), it->neighbours.end(), *self_)) {
+      return it;
+    }
+    return nullptr;
   }
   const protocol::LeaderCommand* leader_command(core::Step s) override {
     if (!self_) return nullptr;

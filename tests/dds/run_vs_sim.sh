@@ -32,6 +32,20 @@ for i in 0 1 2 3 4 5 6; do
   fi
 done
 
+# An iterate goes only to the agents it names (its sender's neighbours), filtered by the
+# writer: the agents received far fewer than all-to-all (mean_neighbours is about 2.9 of 6),
+# and every sender's writer evaluated the filter.
+received=0 all=0
+for i in 0 1 2 3 4 5 6; do
+  received=$((received + $(json "$work/run/logs/agent-$i.stats.json" "m['topics']['flockmap/consensus']['received']")))
+  all=$((all + 6 * $(json "$work/run/logs/agent-$i.stats.json" "m['topics']['flockmap/consensus']['sent']")))
+  evaluations=$(json "$work/run/logs/agent-$i.stats.json" "m['filter_evaluations']")
+  check "agent $i's consensus writer evaluated the recipients' filter ($evaluations times)" \
+    test "$evaluations" -gt 0
+done
+check "the agents received only the iterates that name them: $received of $all all-to-all" \
+  test $((received * 10)) -lt $((all * 7))
+
 # Any estimate_every: the leader's pacing does not depend on it (25 used to stall the run).
 sed -E 's/^  estimate_every: .*/  estimate_every: 25/' "$work/s.yaml" >"$work/e25.yaml"
 sed -i -E "s/^  steps: $steps/  steps: 300/" "$work/e25.yaml"

@@ -132,8 +132,14 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
         io.add_writer(t);
       }
       pose_reader();
+      // Only the iterates that name this agent, filtered by their writers.
+      fdds::ContentFilteredTopic* named = io.participant_->create_contentfilteredtopic(
+          std::string(kConsensusTopic) + "/" + participant_name(Role::agent, id),
+          io.topics_.at(kConsensusTopic), kNeighbourFilterExpression, {std::to_string(id)},
+          kRecipientFilterClass);
+      if (named == nullptr) throw std::runtime_error("could not create the consensus content filter");
       io.add_reader<wire::Iterate>(
-          kConsensusTopic, io.topics_.at(kConsensusTopic),
+          kConsensusTopic, named,
           checked<protocol::Iterate, wire::Iterate>(
               limits_, [this, from_agent, put](protocol::Iterate& m, const Sender& sender) {
                 if (!from_agent(m.agent, sender)) return std::string("wrong sender");
@@ -414,5 +420,7 @@ const protocol::RoleAnnouncement* DdsBus::join_request(core::AgentId a) {
 }
 
 void DdsBus::release_before(core::Step step) { mailbox_.release_before(step); }
+
+std::uint64_t DdsBus::filter_evaluations() const { return dds::filter_evaluations(); }
 
 }  // namespace flockmap::dds

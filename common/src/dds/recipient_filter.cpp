@@ -1,11 +1,15 @@
 #include "recipient_filter.hpp"
 
+#include <atomic>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+#include <fastcdr/exceptions/Exception.h>
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
@@ -24,6 +28,8 @@ namespace {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wnon-virtual-dtor"
 
+std::atomic<std::uint64_t> g_evaluations{0};
+
 class RecipientFilter final : public fdds::IContentFilter {
  public:
   RecipientFilter(const fdds::TopicDataType* type, std::int32_t recipient)
@@ -31,6 +37,7 @@ class RecipientFilter final : public fdds::IContentFilter {
 
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& /*info*/,
                 const GUID_t& /*reader*/) const override {
+    g_evaluations.fetch_add(1, std::memory_order_relaxed);
     // One object per thread, reused (the generated constructor re-registers type objects).
     static thread_local wire::LeaderCommand w;
     // deserialize() only reads the payload; it reports a malformed one by returning false.
@@ -46,6 +53,41 @@ class RecipientFilter final : public fdds::IContentFilter {
   std::int32_t recipient_;
 };
 
+// An iterate names its recipients in `neighbours`, after agent, step, round and degree: read
+// that far in the CDR and no further (the cells are most of the sample).
+class NeighbourFilter final : public fdds::IContentFilter {
+ public:
+  explicit NeighbourFilter(std::int32_t reader) : reader_(reader) {}
+
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& /*info*/,
+                const GUID_t& /*reader*/) const override {
+    g_evaluations.fetch_add(1, std::memory_order_relaxed);
+    try {
+      eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload.data), payload.length);
+      eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                                 eprosima::fastcdr::Cdr::DDS_CDR);
+      cdr.read_encapsulation();
+      std::int32_t agent = 0, round = 0, degree = 0;
+      std::int64_t step = 0;
+      std::uint32_t count = 0;
+      cdr >> agent >> step >> round >> degree >> count;
+      for (std::uint32_t i = 0; i < count; ++i) {  // a short count runs out of payload: throws
+        std::int32_t n = 0;
+        cdr >> n;
+        if (n == reader_) return true;
+      }
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      // Malformed: nobody's (the receiver would refuse it anyway).
+    }
+    return false;
+  }
+
+  void set_reader(std::int32_t r) { reader_ = r; }
+
+ private:
+  std::int32_t reader_;
+};
+
 class RecipientFilterFactory final : public fdds::IContentFilterFactory {
  public:
   ReturnCode_t create_content_filter(const char* filter_class_name, const char* type_name,
@@ -53,13 +95,16 @@ class RecipientFilterFactory final : public fdds::IContentFilterFactory {
                                      const char* filter_expression,
                                      const ParameterSeq& filter_parameters,
                                      fdds::IContentFilter*& filter_instance) override {
+    const bool command = std::strcmp(type_name, "flockmap::wire::LeaderCommand") == 0;
+    const bool iterate = std::strcmp(type_name, "flockmap::wire::Iterate") == 0;
     if (std::strcmp(filter_class_name, kRecipientFilterClass) != 0 || data_type == nullptr ||
-        std::strcmp(type_name, "flockmap::wire::LeaderCommand") != 0) {
+        !(command || iterate)) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
     // nullptr: only the parameters change.
     if (filter_expression != nullptr &&
-        std::strcmp(filter_expression, kRecipientFilterExpression) != 0) {
+        std::strcmp(filter_expression,
+                    command ? kRecipientFilterExpression : kNeighbourFilterExpression) != 0) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
     if (filter_parameters.length() != 1 || filter_parameters[0] == nullptr) {
@@ -72,7 +117,13 @@ class RecipientFilterFactory final : public fdds::IContentFilterFactory {
     if (error != std::errc() || at != end || recipient < 0) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
-    if (filter_instance == nullptr) {
+    if (iterate) {
+      if (filter_instance == nullptr) {
+        filter_instance = new NeighbourFilter(recipient);
+      } else {
+        static_cast<NeighbourFilter*>(filter_instance)->set_reader(recipient);
+      }
+    } else if (filter_instance == nullptr) {
       filter_instance = new RecipientFilter(data_type, recipient);
     } else {
       static_cast<RecipientFilter*>(filter_instance)->set_recipient(recipient);
@@ -85,7 +136,12 @@ class RecipientFilterFactory final : public fdds::IContentFilterFactory {
     if (std::strcmp(filter_class_name, kRecipientFilterClass) != 0) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
-    delete static_cast<RecipientFilter*>(filter_instance);
+    // Both kinds are deleted through their own type (no virtual destructor).
+    if (auto* n = dynamic_cast<NeighbourFilter*>(filter_instance)) {
+      delete n;
+    } else {
+      delete static_cast<RecipientFilter*>(filter_instance);
+    }
     return ReturnCode_t::RETCODE_OK;
   }
 };
@@ -93,6 +149,8 @@ class RecipientFilterFactory final : public fdds::IContentFilterFactory {
 #pragma GCC diagnostic pop
 
 }  // namespace
+
+std::uint64_t filter_evaluations() { return g_evaluations.load(std::memory_order_relaxed); }
 
 void register_recipient_filter(fdds::DomainParticipant* participant) {
   // Stateless, so one for every participant of the process; it outlives them all.

@@ -133,6 +133,9 @@ class DdsBus final : public protocol::Bus {
 
   const std::map<std::string, TopicCounters>& counters() const { return counters_; }
   std::uint64_t duplicates() const { return mailbox_.duplicates(); }
+  /// How many times this process's writers evaluated a content filter (one per sample and
+  /// filtering reader matched): what writer-side filtering costs the sender.
+  std::uint64_t filter_evaluations() const;
   Role role() const { return role_; }
   core::AgentId id() const { return id_; }
 
