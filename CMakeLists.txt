@@ -29,7 +29,9 @@ add_library(flockmap::warnings ALIAS flockmap_warnings)
 set(FLOCKMAP_SANITIZE "" CACHE STRING "Sanitizer for flockmap's own targets: empty or thread")
 set_property(CACHE FLOCKMAP_SANITIZE PROPERTY STRINGS "" thread)
 if(FLOCKMAP_SANITIZE STREQUAL "thread")
-  add_compile_options(-fsanitize=thread -g -O1)
+  # -g1 (line tables): TSan's stacks, inlined frames and lines included, come out as with -g,
+  # and the heaviest files compile in two thirds of the time.
+  add_compile_options(-fsanitize=thread -g1 -O1)
   add_link_options(-fsanitize=thread)
   # The interceptor TSan lacks for Fast DDS's timed locks (the file says why), in every binary.
   add_library(flockmap_tsan_clocklock SHARED tests/tsan/clocklock.cpp)
