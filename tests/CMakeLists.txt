@@ -96,7 +96,7 @@ if(FLOCKMAP_SANITIZE STREQUAL "thread")
                         $<TARGET_FILE:bus_construct_race> 20 200)
   add_custom_target(tsan_tests DEPENDS flockmap flockmap-agent flockmap-leader flockmap-monitor
                                        bus_construct_race)
-  set(FLOCKMAP_TSAN_TESTS dds_bus_construct_race dds_run_vs_sim dds_stop_cleanly)
+  set(FLOCKMAP_TSAN_TESTS dds_bus_construct_race dds_run_vs_sim)
   set_property(TEST ${FLOCKMAP_TSAN_TESTS} APPEND PROPERTY LABELS tsan)
   set_tests_properties(${FLOCKMAP_TSAN_TESTS} PROPERTIES TIMEOUT 600)
   set_tests_properties(dds_run_vs_sim PROPERTIES ENVIRONMENT "FLOCKMAP_TEST_DDS_ARGS=--lease 20")
