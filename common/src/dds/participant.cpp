@@ -2,7 +2,6 @@
 
 #include <arpa/inet.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -136,15 +135,6 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       participant_id = fresh_participant_id(o.domain, "/dev/shm");
       auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
       if (o.shm_segment_size > 0) shm->segment_size(o.shm_segment_size);
-      // A listener that does not run for healthy_check_timeout (1 s by default) gets its port
-      // declared broken by its peers' shared-memory watchdogs, and they regenerate it: the
-      // likely reason why a process paused (or starved on a loaded computer) past a second
-      // lost some peers' samples for good. Measured, dds_pause_rejoin beside three CPU hogs:
-      // 1 of 3 runs failed so, 0 of 3 with this timeout, 0 of 3 over UDP. A process frozen
-      // for four leases is treated as dead by this transport too. (The price: a process that
-      // first writes to a frozen one waits up to this long in that write.)
-      shm->healthy_check_timeout_ms(
-          static_cast<std::uint32_t>(std::max(1000.0, 4000.0 * o.lease_seconds)));
       qos.transport().user_transports.push_back(shm);
     }
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
