@@ -67,18 +67,24 @@ std::string describe_status(int status) {
   return "ended";
 }
 
+// The monitor's metrics.json in `out`, or null if there is none or it does not parse.
+nlohmann::json read_metrics(const fs::path& out) {
+  std::ifstream f(out / "metrics.json");
+  nlohmann::json m;
+  try {
+    f >> m;
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+  return m.is_object() ? m : nlohmann::json(nullptr);
+}
+
 // Whether the monitor's results in `out` are whole: it writes metrics.json last, then
 // removes its checkpoint (a monitor lost before that is restarted from the checkpoint).
 bool complete_results(const fs::path& out) {
   if (fs::exists(out / "checkpoint.json")) return false;
-  std::ifstream f(out / "metrics.json");
-  try {
-    nlohmann::json m;
-    f >> m;
-    return m.is_object() && m.value("status", "") == "complete";
-  } catch (const std::exception&) {
-    return false;
-  }
+  const nlohmann::json m = read_metrics(out);
+  return m.is_object() && m.value("status", "") == "complete";
 }
 
 // Starts `argv` with stdout to `out_fd` (or a log) and stderr to `log`, in its own process
@@ -440,13 +446,7 @@ int run_swarm(const RunOptions& o) {
               << logs.string() << "\n";
     if (!bad_input) {
       // What the monitor had is written, marked incomplete: say so, and draw it.
-      std::ifstream partial(out / "metrics.json");
-      nlohmann::json pm;
-      try {
-        partial >> pm;
-      } catch (const std::exception&) {
-        pm = nullptr;
-      }
+      const nlohmann::json pm = read_metrics(out);
       if (pm.is_object() && pm.value("status", "") == "incomplete") {
         std::cerr << fmt::format(
             "flockmap run: what the swarm had is written, marked incomplete ({} of {} steps, "
