@@ -405,7 +405,13 @@ int run_swarm(const RunOptions& o) {
           bad_input = true;  // for instance --http could not listen; monitor.log says why
           failure = "the monitor rejected its input";
         } else if (!ok) {
-          failure = "the monitor was lost (" + describe_status(*c.status) + ")";
+          // One that stopped on its own says why in its results.
+          const nlohmann::json pm = WIFEXITED(*c.status) ? read_metrics(out) : nlohmann::json();
+          failure = pm.is_object() && pm.value("status", "") == "incomplete" &&
+                            pm.value("incomplete_reason", "") != ""
+                        ? "the monitor could not complete the map: " +
+                              pm["incomplete_reason"].get<std::string>()
+                        : "the monitor was lost (" + describe_status(*c.status) + ")";
         }
       } else if (c.essential && !ok && leader_restarts < kMaxRestarts &&
                  !(WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput)) {

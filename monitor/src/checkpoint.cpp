@@ -13,7 +13,7 @@ namespace flockmap::monitor {
 
 namespace {
 
-constexpr int kFormat = 1;
+constexpr int kFormat = 2;  // 2: gaps
 constexpr const char* kFile = "checkpoint.json";
 
 // JSON has no NaN: null stands for it. Finite doubles are written with the fewest digits that
@@ -46,6 +46,8 @@ nlohmann::json to_json(const Checkpoint& c) {
   }
   nlohmann::json changes = nlohmann::json::array();
   for (const protocol::ViewChange& v : c.membership) changes.push_back({v.agent, v.join, v.effective});
+  nlohmann::json gaps = nlohmann::json::array();
+  for (const Gap& g : c.gaps) gaps.push_back({g.agent, g.first, g.last, g.samples});
   nlohmann::json informed = nlohmann::json::array();
   for (const auto& [step, ids] : c.informed_changes) informed.push_back({{"step", step}, {"informed", ids}});
   return {
@@ -67,6 +69,7 @@ nlohmann::json to_json(const Checkpoint& c) {
       {"tracking_started", n.tracking_started},
       {"membership", changes},
       {"late", c.late},
+      {"gaps", gaps},
       {"informed_changes", informed},
       {"files", {c.files.trajectories, c.files.series}},
       {"wall_seconds", c.wall_seconds},
@@ -126,6 +129,14 @@ Checkpoint from_json(const nlohmann::json& j, const core::Grid& grid, int capaci
     c.membership.push_back(change);
   }
   c.late = j.at("late").get<std::uint64_t>();
+  for (const auto& g : j.at("gaps")) {
+    Gap gap{g.at(0).get<core::AgentId>(), g.at(1).get<core::Step>(), g.at(2).get<core::Step>(),
+            g.at(3).get<int>()};
+    if (gap.agent < 0 || gap.agent >= capacity || gap.first > gap.last || gap.samples < 1) {
+      throw std::runtime_error("gap " + g.dump() + " is not one");
+    }
+    c.gaps.push_back(gap);
+  }
   for (const auto& i : j.at("informed_changes")) {
     c.informed_changes.push_back(
         {i.at("step").get<core::Step>(), i.at("informed").get<std::vector<core::AgentId>>()});
@@ -195,6 +206,7 @@ void Checkpointer::on_step(const std::vector<protocol::Pose>& /*poses*/,
   const auto& history = runner_.membership().history();
   c.membership.assign(history.begin(), history.end());
   c.late = runner_.late();
+  c.gaps = runner_.gaps();
   c.informed_changes = journal_.informed_changes();
   c.files = writer_.flush();
   c.wall_seconds = wall_seconds();

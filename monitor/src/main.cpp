@@ -129,11 +129,12 @@ int main(int argc, char** argv) {
       // The lost monitor's name stays bound to it until its lease runs out (the leader would
       // refuse our maps until then): wait until we see it go too, then half a lease more.
       runtime::wait_until_gone(bus, flockmap::dds::Role::monitor, c.dds.lease_seconds, stop);
-      runner.resume(resumed.step + 1, resumed.membership, resumed.late);
+      runner.resume(resumed.step + 1, resumed.membership, resumed.late, resumed.gaps);
       spdlog::info("resuming at step {} from the checkpoint in {}", resumed.step + 1, dir);
     }
     flockmap::dds::LoopOptions loop = c.loop;
     loop.needs_monitor = false;
+    loop.give_up = [&runner](const std::vector<core::AgentId>& agents) { runner.give_up(agents); };
     flockmap::dds::LoopStats stats;
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats);
     writer.close();
@@ -143,13 +144,18 @@ int main(int argc, char** argv) {
     }
     // Whatever happened, what the swarm had mapped is written; a run that did not reach its
     // last step says so (status, incomplete_reason, steps_completed).
-    const bool complete = result == flockmap::dds::LoopResult::finished;
+    const bool finished = result == flockmap::dds::LoopResult::finished;
+    const bool complete = finished && runner.gaps().empty();
     writer.write_map(node);
     nlohmann::json m = monitor::metrics_json(s, node.summary());
     m["mode"] = "run";
     m["status"] = complete ? "complete" : "incomplete";
     m["steps_completed"] = runner.step();
-    if (!complete) {
+    m["monitor_gaps"] = monitor::gaps_json(runner.gaps());
+    if (finished && !complete) {
+      m["incomplete_reason"] = monitor::describe_gaps(runner.gaps());
+      spdlog::error("{}", m["incomplete_reason"].get<std::string>());
+    } else if (!complete) {
       // A resumed monitor that got nowhere found the swarm gone: it had finished (a monitor
       // lost in its last steps) or was lost itself meanwhile.
       const bool found_nobody = resume && runner.step() == resumed.step + 1 &&
@@ -187,6 +193,7 @@ int main(int argc, char** argv) {
     m["dds_profile"] = c.dds.profile;
     m["dds_domain"] = c.dds.domain;
     writer.write_metrics(m);
+    if (finished && !complete) return runtime::work_done(runtime::kExitIncomplete, "flockmap-monitor");
     if (!complete) return runtime::exit_status(result, "flockmap-monitor");
     std::error_code ignored;  // the run is complete: nothing to resume
     std::filesystem::remove(std::filesystem::path(dir) / "checkpoint.json", ignored);

@@ -19,12 +19,13 @@ MonitorRunner::MonitorRunner(MonitorNode& node, protocol::Bus& bus,
                   }()) {}
 
 void MonitorRunner::resume(core::Step next, const std::vector<protocol::ViewChange>& history,
-                           std::uint64_t late) {
+                           std::uint64_t late, std::vector<Gap> gaps) {
   // Replayed as known from the start (none is late here: they were on time, or counted late
   // where they were learned, which `late` carries).
   membership_.learn(history, -1);
   membership_.members(next);
   late_before_ = late;
+  gaps_ = std::move(gaps);
   step_ = next;
   bus_.release_before(next);
 }
@@ -39,29 +40,55 @@ bool MonitorRunner::poll() {
   return progressed;
 }
 
+void MonitorRunner::give_up(const std::vector<core::AgentId>& agents) {
+  given_up_.insert(agents.begin(), agents.end());
+}
+
+void MonitorRunner::record_gap(core::AgentId a, core::Step t) {
+  for (Gap& g : gaps_) {
+    if (g.agent == a && (g.last == t || g.last + 1 == t)) {
+      g.last = t;
+      ++g.samples;
+      return;
+    }
+  }
+  gaps_.push_back(Gap{a, t, t, 1});
+  std::sort(gaps_.begin(), gaps_.end(), [](const Gap& x, const Gap& y) {
+    return std::make_pair(x.agent, x.first) < std::make_pair(y.agent, y.first);
+  });
+}
+
 bool MonitorRunner::advance() {
   if (finished()) return false;
   const core::Step t = step_;
   const protocol::LeaderState* leader = bus_.leader_state(t);
   if (leader == nullptr) return false;
-  const protocol::Roster roster = protocol::take_roster(membership_, bus_, t, false);
-  if (!roster.complete()) {
-    waiting_for_ = roster.waiting;
-    return false;
+  const protocol::Roster roster =
+      protocol::take_roster(membership_, bus_, t, false, protocol::Suspects::waited_for);
+  std::vector<core::AgentId> skipped;  // samples gone without at this step, one entry each
+  for (core::AgentId a : roster.waiting) {
+    (given_up(a) ? skipped : waiting_for_).push_back(a);
   }
+  if (!waiting_for_.empty()) return false;
   StepInput in;
   in.step = t;
   in.leader = leader;
   std::vector<protocol::Pose> poses;
   poses.reserve(roster.present.size());
   for (const protocol::Pose* p : roster.present) poses.push_back(*p);
-  // The reports of the agents whose pose came; one that is suspected since is not waited for.
+  // The reports of the agents whose pose came: one whose leave the swarm has agreed on since
+  // is not waited for (learned from the others' later poses, if need be).
   auto gather = [&](auto lookup, auto& into) {
     for (const protocol::Pose& p : poses) {
       const auto* r = lookup(p.agent);
       if (r != nullptr) {
         into.push_back(r);
-      } else if (!bus_.suspected(p.agent) && !membership_.leaving(p.agent, t)) {
+      } else if (membership_.leaving(p.agent, t) ||
+                 (protocol::learn_ahead(membership_, bus_, t) && membership_.leaving(p.agent, t))) {
+        continue;
+      } else if (given_up(p.agent)) {
+        skipped.push_back(p.agent);
+      } else {
         waiting_for_.push_back(p.agent);
       }
     }
@@ -75,6 +102,7 @@ bool MonitorRunner::advance() {
       !gather([&](core::AgentId a) { return bus_.estimate(a, t); }, in.estimates)) {
     return false;
   }
+  for (core::AgentId a : skipped) record_gap(a, t);
   in.poses = &poses;
   last_row_ = node_.on_step(in);
   for (StepSink* s : sinks_) s->on_step(poses, *leader, last_row_);

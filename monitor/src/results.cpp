@@ -183,6 +183,28 @@ nlohmann::json informed_json(const std::vector<Journal::InformedChange>& changes
   return out;
 }
 
+nlohmann::json gaps_json(const std::vector<Gap>& gaps) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Gap& g : gaps) {
+    out.push_back({{"agent", g.agent}, {"first_step", g.first}, {"last_step", g.last},
+                   {"samples", g.samples}});
+  }
+  return out;
+}
+
+std::string describe_gaps(const std::vector<Gap>& gaps) {
+  std::string what;
+  for (const Gap& g : gaps) {
+    what += (what.empty() ? "" : "; ") + ("agent " + std::to_string(g.agent) + " at step" +
+                                          (g.first == g.last ? " " + std::to_string(g.first)
+                                                             : "s " + std::to_string(g.first) +
+                                                                   "-" + std::to_string(g.last)));
+  }
+  return "the monitor went on without samples that never came, of agents that the swarm did "
+         "not agree had left (" +
+         what + "); the map and the centralised baseline lack them";
+}
+
 nlohmann::json cells_by_agent(const core::GlobalMap& map) {
   std::map<core::AgentId, int> count;
   for (core::AgentId a : map.source) {

@@ -246,6 +246,17 @@ bool InProcessSwarm::run_until(core::Step steps) {
       for (const SlotState& slot : slots_) {
         waiting = waiting || slot.paused_until >= 0;
       }
+      // The monitor waiting only for agents it suspects, whose leave no one will announce
+      // (lost in the last steps): give up on them, as the DDS loop does after its timeout.
+      const auto& stuck = monitor_runner_->waiting_for();
+      const bool only_suspects =
+          !stuck.empty() && std::all_of(stuck.begin(), stuck.end(), [&](core::AgentId a) {
+            return hub_.monitor().suspected(a);
+          });
+      if (!waiting && only_suspects) {
+        monitor_runner_->give_up(stuck);
+        waiting = true;
+      }
       if (!waiting) throw std::logic_error(describe_stall());
     }
     core::Step oldest = std::min(leader_->step(), monitor_runner_->step());

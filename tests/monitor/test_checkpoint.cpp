@@ -47,6 +47,7 @@ TEST_CASE("a checkpoint restores every bit of the monitor's state", "[monitor][c
   c.node = live.state();
   c.membership = {{3, false, 200}, {3, true, 260}};
   c.late = 2;
+  c.gaps = {{2, 590, 599, 11}, {5, 10, 10, 1}};
   c.informed_changes = {{0, {1, 4}}, {250, {1, 5}}};
   c.files = {12345, 678};
   c.wall_seconds = 1.5;
@@ -76,6 +77,12 @@ TEST_CASE("a checkpoint restores every bit of the monitor's state", "[monitor][c
   CHECK(same_bits(back.node.centralized_rmse, c.node.centralized_rmse));
   CHECK(back.membership == c.membership);
   CHECK(back.late == 2);
+  REQUIRE(back.gaps.size() == 2);
+  CHECK(back.gaps[0].agent == 2);
+  CHECK(back.gaps[0].first == 590);
+  CHECK(back.gaps[0].last == 599);
+  CHECK(back.gaps[0].samples == 11);
+  CHECK(back.gaps[1].agent == 5);
   CHECK(back.informed_changes == c.informed_changes);
   CHECK(back.files.trajectories == 12345);
   CHECK(back.files.series == 678);
@@ -132,4 +139,9 @@ TEST_CASE("a checkpoint that is not this run's is refused, saying why", "[monito
   c.node.agent_maps = {core::AgentMap{9, {}}};
   monitor::write_checkpoint(dir.path, c);
   refused("beyond the capacity");
+
+  c.node.agent_maps.clear();
+  c.gaps = {{2, 20, 10, 1}};  // ends before it starts
+  monitor::write_checkpoint(dir.path, c);
+  refused("is not one");
 }

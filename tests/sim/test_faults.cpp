@@ -62,6 +62,8 @@ struct Outcome {
   /// Per cell: the agent the map took its estimate from; the centralised fusion; the truth.
   std::vector<core::AgentId> source;
   std::vector<double> centralised, truth;
+  /// Samples the monitor went on without, unagreed.
+  std::vector<monitor::Gap> gaps;
 };
 
 Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) {
@@ -104,6 +106,7 @@ Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) 
   o.source = swarm.monitor().global_map().source;
   o.centralised = swarm.monitor().centralized_estimate();
   o.truth = swarm.monitor().truth();
+  o.gaps = swarm.monitor_runner().gaps();
   return o;
 }
 
@@ -138,6 +141,7 @@ void check_map(const Outcome& o, const Outcome& clean, double rmse_factor) {
   CHECK(o.summary.rmse <= rmse_factor * o.summary.centralized_rmse);
   CHECK(o.late == 0);
   CHECK(o.conflicts == 0);
+  CHECK(o.gaps.empty());
 }
 
 scenario::Scenario paper() { return scenario::builtin_paper_scenario(); }
@@ -186,6 +190,34 @@ TEST_CASE("an agent lost at a step leaves at one agreed step; the map is complet
   const Outcome again = run(s, {fault(sim::Fault::Kind::crash, uninformed, 1200, 0)});
   CHECK(same_bits(lost.estimate, again.estimate));
   CHECK_FALSE(same_bits(lost.estimate, clean.estimate));
+}
+
+TEST_CASE("the monitor goes without an agent's samples only once the swarm agreed it left",
+          "[sim][faults]") {
+  scenario::Scenario s = paper();
+  s.steps = 600;
+  const Outcome clean = run(s, {});
+  CHECK(clean.gaps.empty());
+  sim::InProcessSwarm probe(s);
+  probe.run();
+  const auto& informed = probe.leader().informed();
+  core::AgentId uninformed = 0;
+  while (std::count(informed.begin(), informed.end(), uninformed) > 0) ++uninformed;
+  // Lost before its pose of step 597: the others suspect it at that barrier and propose that
+  // it leave at 600; their poses of 598 and 599 carry that to the monitor, which then waits
+  // no longer (before it had waited, it had skipped the suspect silently).
+  const Outcome agreed = run(s, {fault(sim::Fault::Kind::crash, uninformed, 597)});
+  CHECK(agreed.gaps.empty());
+  CHECK(agreed.summary.coverage >= clean.summary.coverage - 0.02);
+  // Lost before its pose of the last step: no pose after it can announce the leave, so the
+  // monitor waits, gives up on it (as over DDS after its timeout) and says so: one gap, of
+  // that agent at that step (its pose, the rest of that step's samples never looked for).
+  const Outcome unagreed = run(s, {fault(sim::Fault::Kind::crash, uninformed, 599)});
+  REQUIRE(unagreed.gaps.size() == 1);
+  CHECK(unagreed.gaps[0].agent == uninformed);
+  CHECK(unagreed.gaps[0].first == 599);
+  CHECK(unagreed.gaps[0].last == 599);
+  CHECK(unagreed.gaps[0].samples == 1);
 }
 
 TEST_CASE("an informed agent lost is replaced at the agreed step", "[sim][faults]") {

@@ -162,7 +162,7 @@ bool Membership::prevails(const std::vector<AgentId>& theirs, const std::vector<
 }
 
 namespace {
-Roster take_roster_once(Membership& m, Bus& bus, Step t, bool check_views) {
+Roster take_roster_once(Membership& m, Bus& bus, Step t, bool check_views, Suspects suspects) {
   Roster r;
   r.members = m.members(t);
   r.present.reserve(r.members.size());
@@ -174,7 +174,7 @@ Roster take_roster_once(Membership& m, Bus& bus, Step t, bool check_views) {
       if (check_views) m.check(p->view, t);
       r.present.push_back(p);
     } else if (bus.suspected(a)) {
-      r.absent.push_back(a);
+      (suspects == Suspects::absent ? r.absent : r.waiting).push_back(a);
       r.suspects.push_back(a);
     } else {
       r.waiting.push_back(a);
@@ -191,16 +191,19 @@ bool Membership::check(const std::vector<std::uint8_t>& theirs, Step s) {
   return false;
 }
 
-Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views) {
-  Roster r = take_roster_once(m, bus, t, check_views);
-  if (r.complete()) return r;
-  // Waiting: perhaps for a member whose leave the others have agreed on since (their later
-  // poses carry it; an observer that reads tracks sees them well before it gets to the step).
+bool learn_ahead(Membership& m, Bus& bus, Step t) {
   const auto known = m.history().size();
   for (AgentId a = 0; a < m.capacity(); ++a) {
     if (const Pose* p = bus.latest_pose(a); p != nullptr && p->step > t) m.learn(p->changes, t);
   }
-  return m.history().size() == known ? r : take_roster_once(m, bus, t, check_views);
+  return m.history().size() != known;
+}
+
+Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views, Suspects suspects) {
+  Roster r = take_roster_once(m, bus, t, check_views, suspects);
+  if (r.complete()) return r;
+  // Waiting: perhaps for a member whose leave the others have agreed on since.
+  return learn_ahead(m, bus, t) ? take_roster_once(m, bus, t, check_views, suspects) : r;
 }
 
 }  // namespace flockmap::protocol

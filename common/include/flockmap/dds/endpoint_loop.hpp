@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -34,6 +35,9 @@ struct LoopOptions {
   std::string scenario_yaml;
   /// What the runner is doing, for the log when a wait times out (may be empty).
   std::function<std::string()> describe;
+  /// Called when the runner has waited a whole timeout for agents this process already
+  /// suspects (only the monitor waits for those: MonitorRunner::give_up). Empty: none.
+  std::function<void(const std::vector<core::AgentId>&)> give_up;
 };
 
 enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, refused };
@@ -169,6 +173,18 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           // neighbour of a hung agent was dropped with it in 2 of 9 runs): several silent at
           // once get one more period, in which the agents that wait on just one decide.
           const auto& waiting = runner.waiting_for();
+          std::vector<core::AgentId> suspects;
+          for (core::AgentId a : waiting) {
+            if (bus.suspected(a)) suspects.push_back(a);
+          }
+          if (o.give_up && !suspects.empty()) {
+            std::string ids;
+            for (core::AgentId a : suspects) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+            spdlog::warn("step {}: giving up on the samples of agents {}: lost, and the swarm did "
+                         "not agree that they left; the results will say so",
+                         runner.step(), ids);
+            o.give_up(suspects);
+          }
           const auto lag = bus.laggards(waiting);
           const int patience = lag.size() == waiting.size() ? 3 : 1;
           if (waiting.size() > 1 && ambiguous < patience) {

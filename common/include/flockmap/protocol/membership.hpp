@@ -130,10 +130,21 @@ struct Roster {
   std::vector<const Pose*> present;  ///< their poses of step t that have come, by id
   std::vector<AgentId> absent;      ///< members not waited for: suspected, or leaving
   std::vector<AgentId> waiting;     ///< members whose pose of step t has not come
-  std::vector<AgentId> suspects;    ///< absent because suspected, and not yet leaving
+  std::vector<AgentId> suspects;    ///< suspected and not yet leaving (absent or waiting)
   bool complete() const { return waiting.empty(); }
 };
+/// What a roll call does with a member it suspects that is not leaving: an agent or the leader
+/// goes on without it (absent; an agent proposes that it leave), the monitor waits for it
+/// (waiting) until the swarm agrees that it leaves or the endpoint gives up on it: a map that
+/// silently lacked a member's samples would not be the swarm's map.
+enum class Suspects { absent, waited_for };
+
 /// @pre t >= the last step `m` was asked about. Pointers in `present` are the bus's (see Bus).
-Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views);
+Roster take_roster(Membership& m, Bus& bus, Step t, bool check_views,
+                   Suspects suspects = Suspects::absent);
+
+/// Learns the changes that members' poses of steps after t carry (an observer that reads
+/// tracks sees them well before it gets to the step). Returns whether one was new.
+bool learn_ahead(Membership& m, Bus& bus, Step t);
 
 }  // namespace flockmap::protocol

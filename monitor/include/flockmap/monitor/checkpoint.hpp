@@ -24,6 +24,7 @@ struct Checkpoint {
   MonitorState node;
   std::vector<protocol::ViewChange> membership;  ///< every change adopted, in order
   std::uint64_t late = 0;                        ///< changes learned late until then
+  std::vector<Gap> gaps;                         ///< samples gone without until then
   std::vector<Journal::InformedChange> informed_changes;
   ResultsWriter::Offsets files;
   double wall_seconds = 0.0;            ///< the run's time until then

@@ -80,6 +80,12 @@ nlohmann::json membership_json(const std::set<protocol::ViewChange>& history,
 /// informed_changes of metrics.json.
 nlohmann::json informed_json(const std::vector<Journal::InformedChange>& changes);
 
+/// monitor_gaps of metrics.json: [{agent, first_step, last_step, samples}].
+nlohmann::json gaps_json(const std::vector<Gap>& gaps);
+/// The incomplete_reason of a run that reached its last step with gaps, naming every agent
+/// and its steps.
+std::string describe_gaps(const std::vector<Gap>& gaps);
+
 /// {"agent id": cells of the global map whose estimate is that agent's}: who built the map.
 nlohmann::json cells_by_agent(const core::GlobalMap& map);
 
