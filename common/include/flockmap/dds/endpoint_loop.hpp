@@ -52,21 +52,32 @@ struct LoopStats {
 
 /// An agent or the leader that has finished stays until the monitor's final map is out (at
 /// most a peer timeout): its samples live only as long as its participant, and a monitor
-/// restarted near the end reads them there. Nothing a live monitor does waits on this.
+/// restarted near the end reads them there. An agent stays as long as the leader does, too
+/// (at most three timeouts): a leader whose monitor is away holds at its gate for a timeout
+/// before it sends its last states, and stays a timeout after that, and a monitor restarted
+/// meanwhile needs the agents' samples as much as the leader's. Nothing a live monitor does
+/// waits on this.
 inline void keep_for_monitor(DdsBus& bus, const LoopOptions& o, const std::atomic<bool>& stop) {
   if (bus.role() != Role::agent && bus.role() != Role::leader) return;
   bus.watch_map();
   const auto start = std::chrono::steady_clock::now();
-  const auto deadline = start + std::chrono::duration<double>(o.peer_timeout_seconds);
+  const auto timeout = std::chrono::duration<double>(o.peer_timeout_seconds);
+  const auto deadline = start + timeout;
+  const auto longest = start + 3 * timeout;
   bool said = false;
-  while (!stop && std::chrono::steady_clock::now() < deadline) {
+  while (!stop) {
+    const auto now = std::chrono::steady_clock::now();
+    const bool leader_stays = bus.role() == Role::agent && bus.seen(Role::leader) &&
+                              !bus.gone(Role::leader);
+    if (now >= longest || (now >= deadline && !leader_stays)) return;
     bus.receive();
     if (bus.final_map_seen()) return;
-    if (!said && std::chrono::steady_clock::now() - start > std::chrono::seconds(2)) {
+    if (!said && now - start > std::chrono::seconds(2)) {
       said = true;
       spdlog::info("finished; keeping this process's samples until the monitor's final map is "
-                   "out (at most {} s)",
-                   o.peer_timeout_seconds);
+                   "out (at most {} s{})",
+                   o.peer_timeout_seconds,
+                   bus.role() == Role::agent ? ", or as long as the leader stays" : "");
     }
     bus.wait(std::chrono::milliseconds(20), bus.events());
   }
