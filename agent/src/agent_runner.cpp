@@ -192,6 +192,10 @@ bool AgentRunner::advance_join() {
   return true;
 }
 
+void AgentRunner::give_up(const std::vector<core::AgentId>& agents) {
+  if (!agents.empty()) go_alone_ = true;
+}
+
 bool AgentRunner::advance() {
   const core::Step t = step_;
   // Stuck: perhaps because the others dropped us while we did not answer (they no longer
@@ -213,6 +217,15 @@ bool AgentRunner::advance() {
 
     case Phase::poses: {
       roster_ = protocol::take_roster(membership_, bus_, t, true);
+      if (roster_.present.size() > 1) go_alone_ = false;  // someone answers: not alone
+      if (!roster_.suspects.empty() && roster_.present.size() <= 1 && !go_alone_) {
+        // Every other member suspected (those not leaving): wait for them (give_up()).
+        if (stuck()) return true;
+        if (alone_step_ != t) ++steps_alone_;
+        alone_step_ = t;
+        waiting_for_ = roster_.suspects;
+        return false;
+      }
       for (core::AgentId s : roster_.suspects) membership_.propose_leave(s, t);
       if (!roster_.complete()) {
         if (stuck()) return true;

@@ -246,16 +246,24 @@ bool InProcessSwarm::run_until(core::Step steps) {
       for (const SlotState& slot : slots_) {
         waiting = waiting || slot.paused_until >= 0;
       }
-      // The monitor waiting only for agents it suspects, whose leave no one will announce
-      // (lost in the last steps): give up on them, as the DDS loop does after its timeout.
-      const auto& stuck = monitor_runner_->waiting_for();
-      const bool only_suspects =
-          !stuck.empty() && std::all_of(stuck.begin(), stuck.end(), [&](core::AgentId a) {
-            return hub_.monitor().suspected(a);
-          });
-      if (!waiting && only_suspects) {
-        monitor_runner_->give_up(stuck);
+      // Waiting only for agents it suspects (the monitor, for agents whose leave no one will
+      // announce; an agent that suspects every other member): give up on them, as the DDS
+      // loop does after its timeout.
+      auto only_suspects = [](const std::vector<core::AgentId>& stuck, protocol::Bus& bus) {
+        return !stuck.empty() && std::all_of(stuck.begin(), stuck.end(), [&](core::AgentId a) {
+          return bus.suspected(a);
+        });
+      };
+      if (!waiting && only_suspects(monitor_runner_->waiting_for(), hub_.monitor())) {
+        monitor_runner_->give_up(monitor_runner_->waiting_for());
         waiting = true;
+      }
+      for (std::size_t i = 0; !waiting && i < agent_runners_.size(); ++i) {
+        auto& r = *agent_runners_[i];
+        if (only_suspects(r.waiting_for(), hub_.agent(static_cast<core::AgentId>(i)))) {
+          r.give_up(r.waiting_for());
+          waiting = true;
+        }
       }
       if (!waiting) throw std::logic_error(describe_stall());
     }

@@ -57,6 +57,7 @@ struct Outcome {
   /// Agents that any endpoint saw leave or join; that the leader or the monitor saw.
   std::set<core::AgentId> changed, changed_by_observers;
   std::vector<int> joins_by_agent, yields_by_agent;
+  std::vector<core::Step> steps_alone_by_agent;
   /// Each agent's members at its last step.
   std::vector<std::vector<core::AgentId>> last_members;
   /// Per cell: the agent the map took its estimate from; the centralised fusion; the truth.
@@ -95,6 +96,7 @@ Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) 
     note(r->membership());
     o.joins_by_agent.push_back(r->joins());
     o.yields_by_agent.push_back(r->rival_yields());
+    o.steps_alone_by_agent.push_back(r->steps_alone());
     o.last_members.push_back(r->members());
   }
   const std::set<core::AgentId> by_agents = o.changed;
@@ -485,6 +487,36 @@ TEST_CASE("a partition that heals while the leaves are pending, or before anyone
   const Outcome brief = run(s, {partition(1500, 15, {2, 3})});
   CHECK(brief.changed.empty());
   CHECK(same_bits(brief.estimate, clean.estimate));
+}
+
+TEST_CASE("an agent that suspects every other member waits instead of going on alone",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // Uninformed agent 2 cut off from everyone (the leader and the monitor too) at step 1500
+  // for 400 passes, as a paused process finds itself on waking: every lease it held ran out.
+  // It waits (steps_alone) rather than run ahead alone; the others drop it; at the heal it
+  // sees that they did (or that their view without it prevails over its own, which has
+  // dropped its neighbours in its rounds), leaves and joins again. Going on alone, it ran
+  // to the last step within one poll: nothing it waited for was left.
+  const Outcome o = run(s, {partition(1500, 400, {2})});
+  check_map(o, clean, 1.05);
+  INFO("steps alone " << o.steps_alone_by_agent[2]);
+  CHECK(o.steps_alone_by_agent[2] >= 1);
+  CHECK(o.joins_by_agent[2] == 1);
+  {
+    sim::InProcessSwarm swarm(s);
+    swarm.add_fault(partition(1500, 400, {2}));
+    swarm.run_until(1600);  // the others went on; the partition lasts to about step 1670
+    INFO("agent 2 at step " << swarm.agent_runners()[2]->step());
+    CHECK(swarm.agent_runners()[2]->step() <= 1500 + 3);
+  }
+  for (const auto& m : o.last_members) {
+    CHECK(m == std::vector<core::AgentId>{0, 1, 2, 3, 4, 5, 6});
+  }
+  for (std::size_t a = 0; a < o.steps_alone_by_agent.size(); ++a) {
+    if (a != 2) CHECK(o.steps_alone_by_agent[a] == 0);
+  }
 }
 
 TEST_CASE("a revoked role changes hands at the agreed step; the leader and the agents agree",

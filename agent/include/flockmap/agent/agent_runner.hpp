@@ -64,6 +64,15 @@ class AgentRunner {
   /// The handovers of the informed role this agent knows of (late(): learned too late).
   const protocol::Handovers& handovers() const { return handovers_; }
 
+  /// An agent that suspects every other member at once does not go on alone: that is most
+  /// likely its own doing (it was paused or cut off, and on waking every lease it holds had
+  /// run out), and alone it would run ahead of a swarm that has dropped it. It waits for the
+  /// others (waiting_for()) until one answers, or until the process gives up on them after its
+  /// timeout (this call): then it goes on without them.
+  void give_up(const std::vector<core::AgentId>& agents);
+  /// Steps at which this agent waited because it suspected every other member.
+  core::Step steps_alone() const { return steps_alone_; }
+
  private:
   bool advance();
   bool advance_join();
@@ -94,6 +103,9 @@ class AgentRunner {
   int joins_ = 0;
   core::Step steps_out_ = 0;
   int rival_yields_ = 0;
+  bool go_alone_ = false;         ///< gave up waiting for the others (give_up)
+  core::Step alone_step_ = -1;    ///< the last step at which it waited, alone
+  core::Step steps_alone_ = 0;
 };
 
 const char* to_string(AgentRunner::Phase p);

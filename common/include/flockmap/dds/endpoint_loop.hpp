@@ -36,7 +36,8 @@ struct LoopOptions {
   /// What the runner is doing, for the log when a wait times out (may be empty).
   std::function<std::string()> describe;
   /// Called when the runner has waited a whole timeout for agents this process already
-  /// suspects (only the monitor waits for those: MonitorRunner::give_up). Empty: none.
+  /// suspects (the monitor waits for those, and an agent that suspects every other member:
+  /// MonitorRunner::give_up, AgentRunner::give_up). Empty: none.
   std::function<void(const std::vector<core::AgentId>&)> give_up;
 };
 
@@ -191,9 +192,14 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           if (o.give_up && !suspects.empty()) {
             std::string ids;
             for (core::AgentId a : suspects) ids += (ids.empty() ? "" : ",") + std::to_string(a);
-            spdlog::warn("step {}: giving up on the samples of agents {}: lost, and the swarm did "
-                         "not agree that they left; the results will say so",
-                         runner.step(), ids);
+            if (bus.role() == Role::monitor) {
+              spdlog::warn("step {}: giving up on the samples of agents {}: lost, and the swarm "
+                           "did not agree that they left; the results will say so",
+                           runner.step(), ids);
+            } else {
+              spdlog::warn("step {}: every other member ({}) is silent; going on without them",
+                           runner.step(), ids);
+            }
             o.give_up(suspects);
           }
           const auto lag = bus.laggards(waiting);
