@@ -2,7 +2,7 @@
 # Where the messages go: RTPS submessages (DATA, HEARTBEAT, ACKNACK, GAP; user entities apart
 # from builtin discovery and liveliness ones) sent by the real swarm (`flockmap run`) and by
 # the all-to-all floor (bench/floor, the same number of rounds) at each size, counted on the
-# wire by bench/rtps_capture.py in the same script run. Both send over UDP loopback for this
+# wire by bench/rtps_capture.cpp in the same script run. Both send over UDP loopback for this
 # (flockmap's `peers` profile, the floor's `-t udp`): shared memory, flockmap's default, carries
 # the same RTPS messages but cannot be captured. Prints per round and per agent-step figures,
 # medians over repeats, and progress while it runs. Measures; asserts nothing.
@@ -11,7 +11,7 @@
 # -n: agent counts (default "7 20"); -s: steps of the shortened paper scenario (default 300);
 # -k: runs of each case (default 1); -F: skip the floor.
 # Environment: FLOCKMAP_BIN_DIR (default build/bin); FLOOR_BIN (a built floor program; else
-# run_floor.sh builds one); BENCH_KEEP=1 keeps the temporary folder.
+# one is built here, once); BENCH_KEEP=1 keeps the temporary folder.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${FLOCKMAP_BIN_DIR:-$root/build/bin}
@@ -35,18 +35,23 @@ fi
 py=/usr/bin/python3
 work=$(mktemp -d)
 cleanup() {
-  pkill -f "rtps_capture.py $work" 2>/dev/null || true
+  pkill -f "rtps_capture $work" 2>/dev/null || true
   if [ -n "${BENCH_KEEP:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi
 }
 trap cleanup EXIT
 sed -E "s/^  steps: until_path_end.*/  steps: $steps/" "$root/scenarios/paper.yaml" >"$work/s.yaml"
+g++ -O2 -std=c++17 -Wall -Wextra "$root/bench/rtps_capture.cpp" -o "$work/rtps_capture"
+if ((floor)) && [ -z "${FLOOR_BIN:-}" ]; then
+  bash "$root/bench/floor/build_floor.sh" "$work/floor"
+  export FLOOR_BIN=$work/floor
+fi
 
 # captured OUT CMD...: runs CMD with the capture around it
 captured() {
   local out=$1
   shift
   rm -f "$out.ready"
-  "$py" "$root/bench/rtps_capture.py" "$out" 900 &
+  "$work/rtps_capture" "$out" 900 &
   local cap=$!
   for _ in $(seq 1 100); do [ -e "$out.ready" ] && break; sleep 0.05; done
   "$@" || echo "  (exit $?)"

@@ -13,8 +13,8 @@
 #     unicast locator of its own, so samples between local processes go over shared memory;
 #     udp sets one on UDP 127.0.0.1, as flockmap's profile did before 2026-12-14, and then
 #     every sample goes over UDP loopback and shared memory carries nothing.
-# Environment: FLOOR_BIN=path reuses a built floor program (otherwise fastddsgen and g++
-# build one in a temporary folder); FLOOR_CSV=file appends one line per case,
+# Environment: FLOOR_BIN=path reuses a built floor program (otherwise build_floor.sh builds
+# one in a temporary folder); FLOOR_CSV=file appends one line per case,
 # "transport,processes,bytes,wire_bytes,rounds,median_ms,mean_ms,p90_ms,cpu_us_per_delivery,stalls".
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -61,10 +61,7 @@ trap cleanup EXIT
 
 floor=${FLOOR_BIN:-}
 if [ -z "$floor" ]; then
-  mkdir -p "$work/gen"
-  fastddsgen -replace -d "$work/gen" "$here/floor.idl" >/dev/null
-  g++ -O2 -std=c++17 -Wall -Wextra -I"$work/gen" "$here/floor.cpp" "$work/gen/floor.cxx" \
-    "$work/gen/floorPubSubTypes.cxx" -o "$work/floor" -lfastrtps -lfastcdr -pthread
+  bash "$here/build_floor.sh" "$work/floor"
   floor=$work/floor
 fi
 
