@@ -3,6 +3,7 @@
 add_library(flockmap_monitor_node
   src/checkpoint.cpp
   src/journal.cpp
+  src/locality_audit.cpp
   src/monitor_node.cpp
   src/monitor_runner.cpp
   src/results.cpp

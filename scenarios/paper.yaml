@@ -33,6 +33,10 @@ agents:
   sense_every: 10             # chosen: steps between measurements; the flock moves about
                               # 0.08 (a sixth of a cell) in 10 steps, so nothing is missed
   estimate_every: 10          # chosen: each agent publishes its fused map after every sensing step
+  max_speed: 1.8              # chosen (the default, 4 x leader.speed): no agent goes faster (its
+                              # velocity is clamped, each clamp counted); the flock peaks at 0.70
+                              # (step 28), so this run never reaches it. Who can be whose
+                              # neighbour next step rests on it (docs/LOCALITY.md)
 
 sensing:
   c_v: 0.01                   # paper (Section V-A); must be in (0, 1)

@@ -79,7 +79,7 @@ void AgentNode::control(const protocol::LeaderCommand* command) {
   if (navigate) target = {command->q, command->p};
   const core::Vec2 u = core::flocking_control(kin_, neighbour_kin_, navigate ? &target : nullptr,
                                               navigate ? &navigation_ : nullptr, config_.flocking);
-  core::integrate(kin_, u, config_.dt);
+  if (core::integrate(kin_, u, config_.dt, config_.max_speed)) ++speed_clamps_;
 }
 
 }  // namespace flockmap::agent

@@ -19,6 +19,7 @@ AgentConfig agent_config(const scenario::Scenario& s, core::AgentId id) {
   c.temporal = s.temporal;
   c.flocking = s.flocking;
   c.dt = s.dt;
+  c.max_speed = s.agents.max_speed;
   return c;
 }
 

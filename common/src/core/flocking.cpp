@@ -78,9 +78,13 @@ Vec2 flocking_control(const Kinematics& self, const std::vector<Kinematics>& nei
   return u;
 }
 
-void integrate(Kinematics& k, const Vec2& u, double dt) {
+bool integrate(Kinematics& k, const Vec2& u, double dt, double max_speed) {
   k.p += u * dt;
+  const double speed = k.p.norm();
+  const bool clamped = speed > max_speed;
+  if (clamped) k.p *= max_speed / speed;
   k.q += k.p * dt;
+  return clamped;
 }
 
 }  // namespace flockmap::core

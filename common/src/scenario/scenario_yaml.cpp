@@ -379,7 +379,7 @@ void read_agents(const Reader& r, const YAML::Node& node, Scenario& s) {
   r.check_keys(
       node, "agents",
       {"count", "capacity", "informed", "start_region", "positions", "sensing_range",
-       "comm_range", "sense_every", "estimate_every"},
+       "comm_range", "sense_every", "estimate_every", "max_speed"},
       {"count", "informed", "sensing_range", "comm_range", "sense_every", "estimate_every"});
   auto& a = s.agents;
   a.count = r.small_integer(node["count"], "agents.count", 1);
@@ -440,6 +440,7 @@ void read_agents(const Reader& r, const YAML::Node& node, Scenario& s) {
   a.comm_range = r.positive(node["comm_range"], "agents.comm_range");
   a.sense_every = r.small_integer(node["sense_every"], "agents.sense_every", 1);
   a.estimate_every = r.small_integer(node["estimate_every"], "agents.estimate_every", 1);
+  if (node["max_speed"]) a.max_speed = r.positive(node["max_speed"], "agents.max_speed");
 }
 
 void read_consensus(const Reader& r, const YAML::Node& node, Scenario& s) {
@@ -589,6 +590,7 @@ Scenario parse_scenario(const std::string& yaml_text, const std::string& source)
     r.check_keys(leader, "leader", {"speed", "hold_steps"}, {"speed", "hold_steps"});
     s.leader.speed = r.positive(leader["speed"], "leader.speed");
     s.leader.hold_steps = r.integer(leader["hold_steps"], "leader.hold_steps", 0);
+    if (s.agents.max_speed == 0.0) s.agents.max_speed = 4.0 * s.leader.speed;
 
     read_time(r, root["time"], s);
   } catch (const YAML::Exception& e) {
@@ -731,6 +733,7 @@ std::string to_yaml(const Scenario& s) {
   line("  comm_range: " + num(a.comm_range));
   line(fmt::format("  sense_every: {}", a.sense_every));
   line(fmt::format("  estimate_every: {}", a.estimate_every));
+  line("  max_speed: " + num(a.max_speed));
   line("");
   line("sensing:");
   line("  c_v: " + num(s.consensus.c_v));

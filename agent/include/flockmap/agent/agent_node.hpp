@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -20,6 +22,7 @@ struct AgentConfig {
   core::TemporalMode temporal = core::TemporalMode::weighted;
   core::FlockingParams flocking;
   double dt = 0.01;
+  double max_speed = std::numeric_limits<double>::infinity();  ///< scenario agents.max_speed
 };
 
 /// One sensor's per-step logic (Algorithm 1 and Algorithm 4), with explicit inputs and no
@@ -35,6 +38,8 @@ class AgentNode {
   bool informed() const { return informed_; }
   const std::vector<core::AgentId>& neighbours() const { return neighbour_ids_; }
   const core::TemporalFusion& fusion() const { return fusion_; }
+  /// Steps at which the velocity was clamped to max_speed.
+  std::uint64_t speed_clamps() const { return speed_clamps_; }
 
   protocol::Pose pose(core::Step t) const;
 
@@ -71,6 +76,7 @@ class AgentNode {
   std::vector<core::Kinematics> neighbour_kin_;
   core::ConsensusState state_;
   core::TemporalFusion fusion_;
+  std::uint64_t speed_clamps_ = 0;
 };
 
 }  // namespace flockmap::agent

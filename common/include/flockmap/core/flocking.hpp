@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "flockmap/core/types.hpp"
@@ -70,7 +71,9 @@ Vec2 flocking_control(const Kinematics& self, const std::vector<Kinematics>& nei
                       const Target* target, const NavigationMemory* mem, const FlockingParams& p);
 
 /// Semi-implicit (symplectic) Euler step of the double integrator (30):
-/// p <- p + u dt, then q <- q + p dt.
-void integrate(Kinematics& k, const Vec2& u, double dt);
+/// p <- p + u dt, then q <- q + p dt; with a speed bound, p is scaled down to max_speed if it
+/// is faster. Returns whether it was.
+bool integrate(Kinematics& k, const Vec2& u, double dt,
+               double max_speed = std::numeric_limits<double>::infinity());
 
 }  // namespace flockmap::core

@@ -48,6 +48,10 @@ struct Scenario {
     int informed = 2;
     int sense_every = 1;     ///< steps between measurements (a consensus run follows each)
     int estimate_every = 1;  ///< steps between published fused estimates (and the last step)
+    /// The speed no agent exceeds: its velocity is clamped to it at every step (and each
+    /// clamp counted). An agent then moves at most max_speed dt per step, the bound on which
+    /// who can be whose neighbour rests (docs/LOCALITY.md). Default 4 x leader.speed.
+    double max_speed = 0.0;
   } agents;
 
   core::ConsensusParams consensus;  ///< design, c_v, f_w1, f_w2
