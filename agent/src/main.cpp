@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
     // Say when this agent leaves the swarm (dropped while it did not answer) and joins it.
     bool out = join;
     int joins = 0;
+    bool clamp_said = false;
     auto log_membership = [&] {
       if (runner.joining() && !out) {
         spdlog::warn("step {}: the swarm dropped this agent; asking to join again",
@@ -95,9 +96,16 @@ int main(int argc, char** argv) {
         spdlog::info("step {}: joined the swarm", runner.step());
       }
       out = runner.joining();
+      if (node->speed_clamps() > 0 && !clamp_said) {
+        clamp_said = true;
+        spdlog::warn("step {}: this agent's speed was clamped to agents.max_speed = {} (further "
+                     "clamps are counted: speed_clamps in its stats and in metrics.json)",
+                     runner.step(), s.agents.max_speed);
+      }
     };
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats,
                                                     log_membership);
+    stats.speed_clamps = node->speed_clamps();
     runtime::write_stats(stats_file, bus, stats, result);
     return runtime::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id), stats);
   });

@@ -491,6 +491,16 @@ int run_swarm(const RunOptions& o) {
   m["leader_losses"] = leader_losses;
   m["monitor_restarts"] = monitor_restarts;
   m["monitor_losses"] = monitor_losses;
+  // Steps at which an agent's velocity was clamped to agents.max_speed, from their stats.
+  std::uint64_t clamps = 0;
+  for (int i = 0; i < s.agents.count; ++i) {
+    std::ifstream f(logs / fmt::format("agent-{}.stats.json", i));
+    const nlohmann::json st = nlohmann::json::parse(f, nullptr, false);
+    if (st.is_object() && st.contains("speed_clamps") && st["speed_clamps"].is_number_unsigned()) {
+      clamps += st["speed_clamps"].get<std::uint64_t>();
+    }
+  }
+  m["speed_clamps"] = clamps;
   mf.close();
   {
     std::ofstream rewrite(out / "metrics.json");

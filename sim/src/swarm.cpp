@@ -320,6 +320,9 @@ SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir
   metrics["status"] = "complete";
   metrics["wall_seconds"] = out.wall_seconds;
   metrics["informed_replacements"] = swarm.leader().replacements();
+  std::uint64_t clamps = 0;
+  for (const auto& a : swarm.agents()) clamps += a->speed_clamps();
+  metrics["speed_clamps"] = clamps;
   metrics["map_cells_by_agent"] = monitor::cells_by_agent(swarm.monitor().global_map());
   const auto& c = swarm.hub().counts();
   metrics["bus_samples"] = {{"pose", c.pose},

@@ -47,7 +47,10 @@ check "the agents received only the iterates that name them: $received of $all a
   test $((received * 10)) -lt $((all * 7))
 
 # Any estimate_every: the leader's pacing does not depend on it (25 used to stall the run).
-sed -E 's/^  estimate_every: .*/  estimate_every: 25/' "$work/s.yaml" >"$work/e25.yaml"
+# With a speed bound that binds (the flock peaks at 0.70 near step 28): the agents' clamps
+# are counted in their processes and add up in metrics.json to sim's count.
+sed -E -e 's/^  estimate_every: .*/  estimate_every: 25/' -e 's/^  max_speed: .*/  max_speed: 0.5/' \
+  "$work/s.yaml" >"$work/e25.yaml"
 sed -i -E "s/^  steps: $steps/  steps: 300/" "$work/e25.yaml"
 timeout 120 "$bin/flockmap" run --scenario "$work/e25.yaml" --out "$work/run25" --domain "$domain" \
   --no-plots ${FLOCKMAP_TEST_DDS_ARGS:-} >"$work/run25.out" 2>&1
@@ -56,4 +59,7 @@ check "estimate_every 25: flockmap run exits 0" test $rc -eq 0
 ((rc == 0)) || show_logs "$work/run25"
 "$bin/flockmap" sim --scenario "$work/e25.yaml" --out "$work/sim25" --quiet --no-plots
 check "estimate_every 25: map.csv is byte-identical to sim's" cmp "$work/run25/map.csv" "$work/sim25/map.csv"
+clamps=$(json "$work/run25/metrics.json" "m['speed_clamps']")
+check "max_speed 0.5: the agents' speed was clamped ($clamps times), as often as in sim" \
+  test "$clamps" -gt 0 -a "$clamps" = "$(json "$work/sim25/metrics.json" "m['speed_clamps']")"
 finish

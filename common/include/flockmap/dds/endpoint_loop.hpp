@@ -49,6 +49,7 @@ const char* describe(LoopResult r);
 struct LoopStats {
   std::uint64_t timeouts = 0;  ///< peers dropped by peer_timeout_seconds
   std::string refused;         ///< why this process refused to start (LoopResult::refused)
+  std::uint64_t speed_clamps = 0;  ///< (agent) steps its velocity was clamped to max_speed
 };
 
 /// An agent or the leader that has finished stays until the monitor's final map is out (at
