@@ -67,17 +67,15 @@ std::string describe_status(int status) {
   return "ended";
 }
 
-// The monitor's metrics.json in `out`, or null if there is none or it does not parse.
-nlohmann::json read_metrics(const fs::path& out) {
-  std::ifstream f(out / "metrics.json");
-  nlohmann::json m;
-  try {
-    f >> m;
-  } catch (const std::exception&) {
-    return nullptr;
-  }
+// The JSON object in `path`, or null if there is none, it does not parse or is no object.
+nlohmann::json read_json_object(const fs::path& path) {
+  std::ifstream f(path);
+  const nlohmann::json m = nlohmann::json::parse(f, nullptr, false);
   return m.is_object() ? m : nlohmann::json(nullptr);
 }
+
+// The monitor's metrics.json in `out` (null: none, or unreadable).
+nlohmann::json read_metrics(const fs::path& out) { return read_json_object(out / "metrics.json"); }
 
 // Whether the monitor's results in `out` are whole: it writes metrics.json last, then
 // removes its checkpoint (a monitor lost before that is restarted from the checkpoint).
@@ -494,8 +492,7 @@ int run_swarm(const RunOptions& o) {
   // Steps at which an agent's velocity was clamped to agents.max_speed, from their stats.
   std::uint64_t clamps = 0;
   for (int i = 0; i < s.agents.count; ++i) {
-    std::ifstream f(logs / fmt::format("agent-{}.stats.json", i));
-    const nlohmann::json st = nlohmann::json::parse(f, nullptr, false);
+    const nlohmann::json st = read_json_object(logs / fmt::format("agent-{}.stats.json", i));
     if (st.is_object() && st.contains("speed_clamps") && st["speed_clamps"].is_number_unsigned()) {
       clamps += st["speed_clamps"].get<std::uint64_t>();
     }

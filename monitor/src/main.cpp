@@ -145,14 +145,15 @@ int main(int argc, char** argv) {
     // Whatever happened, what the swarm had mapped is written; a run that did not reach its
     // last step says so (status, incomplete_reason, steps_completed).
     const bool finished = result == flockmap::dds::LoopResult::finished;
-    const bool complete = finished && runner.gaps().empty();
+    const bool with_gaps = finished && !runner.gaps().empty();
+    const bool complete = finished && !with_gaps;
     writer.write_map(node);
     nlohmann::json m = monitor::metrics_json(s, node.summary());
     m["mode"] = "run";
     m["status"] = complete ? "complete" : "incomplete";
     m["steps_completed"] = runner.step();
     m["monitor_gaps"] = monitor::gaps_json(runner.gaps());
-    if (finished && !complete) {
+    if (with_gaps) {
       m["incomplete_reason"] = monitor::describe_gaps(runner.gaps());
       spdlog::error("{}", m["incomplete_reason"].get<std::string>());
     } else if (!complete) {
@@ -193,7 +194,7 @@ int main(int argc, char** argv) {
     m["dds_profile"] = c.dds.profile;
     m["dds_domain"] = c.dds.domain;
     writer.write_metrics(m);
-    if (finished && !complete) return runtime::work_done(runtime::kExitIncomplete, "flockmap-monitor");
+    if (with_gaps) return runtime::work_done(runtime::kExitIncomplete, "flockmap-monitor");
     if (!complete) return runtime::exit_status(result, "flockmap-monitor");
     std::error_code ignored;  // the run is complete: nothing to resume
     std::filesystem::remove(std::filesystem::path(dir) / "checkpoint.json", ignored);

@@ -77,14 +77,19 @@ bool MonitorRunner::advance() {
   poses.reserve(roster.present.size());
   for (const protocol::Pose* p : roster.present) poses.push_back(*p);
   // The reports of the agents whose pose came: one whose leave the swarm has agreed on since
-  // is not waited for (learned from the others' later poses, if need be).
+  // is not waited for (learned from the others' later poses, read once, if need be).
+  bool read_ahead = false;
+  auto agreed_leaving = [&](core::AgentId a) {
+    if (membership_.leaving(a, t)) return true;
+    if (std::exchange(read_ahead, true)) return false;
+    return protocol::learn_ahead(membership_, bus_, t) && membership_.leaving(a, t);
+  };
   auto gather = [&](auto lookup, auto& into) {
     for (const protocol::Pose& p : poses) {
       const auto* r = lookup(p.agent);
       if (r != nullptr) {
         into.push_back(r);
-      } else if (membership_.leaving(p.agent, t) ||
-                 (protocol::learn_ahead(membership_, bus_, t) && membership_.leaving(p.agent, t))) {
+      } else if (agreed_leaving(p.agent)) {
         continue;
       } else if (given_up(p.agent)) {
         skipped.push_back(p.agent);

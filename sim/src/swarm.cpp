@@ -317,7 +317,10 @@ SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir
   out.dir = dir;
   nlohmann::json metrics = monitor::metrics_json(s, out.summary);
   metrics["mode"] = "sim";
-  metrics["status"] = "complete";
+  const auto& gaps = swarm.monitor_runner().gaps();
+  metrics["status"] = gaps.empty() ? "complete" : "incomplete";
+  if (!gaps.empty()) metrics["incomplete_reason"] = monitor::describe_gaps(gaps);
+  metrics["monitor_gaps"] = monitor::gaps_json(gaps);
   metrics["wall_seconds"] = out.wall_seconds;
   metrics["informed_replacements"] = swarm.leader().replacements();
   std::uint64_t clamps = 0;

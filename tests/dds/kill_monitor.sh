@@ -49,12 +49,7 @@ done
 run=$!
 cleanup_pids+=($run)
 wait_for_steps "$work/end" 1000
-for _ in $(seq 1 3000); do [[ $(wc -l <"$work/end/series.csv") -gt 1440 ]] && break; sleep 0.01; done
-check "near the end: the monitor is running" pkill -STOP -f "flockmap-monitor --scenario $work/end/"
-finished() { grep -l "finished; keeping" "$work"/end/logs/{agent-*,leader}.log 2>/dev/null | wc -l; }
-for _ in $(seq 1 300); do (($(finished) == 8)) && break; sleep 0.1; done
-check "near the end: the swarm finished while the monitor was stopped ($(finished) of 8)" \
-  test "$(finished)" = 8
+stop_monitor_until_finished "$work/end" 1440 "near the end: "
 pkill -KILL -f "flockmap-monitor --scenario $work/end/"
 timeout 150 tail --pid=$run -f /dev/null
 wait $run

@@ -71,6 +71,21 @@ agent_pid() {  # agent_pid RUN_DIR ID: the pid of that run's agent process
   pgrep -f "flockmap-agent --id $2 --scenario $1/" | head -n 1
 }
 
+# stop_monitor_until_finished RUN_DIR STEP LABEL: stops (SIGSTOP) the run's monitor once it
+# has written more than STEP steps, then waits (30 s at most) until the leader and the 7
+# agents have all finished without it; checks both, LABEL before each description.
+stop_monitor_until_finished() {
+  local dir=$1 step=$2 label=$3 n=0
+  for _ in $(seq 1 3000); do [[ $(wc -l <"$dir/series.csv") -gt $step ]] && break; sleep 0.01; done
+  check "${label}the monitor is running" pkill -STOP -f "flockmap-monitor --scenario $dir/"
+  for _ in $(seq 1 300); do
+    n=$(grep -l "finished; keeping" "$dir"/logs/{agent-*,leader}.log 2>/dev/null | wc -l)
+    ((n == 8)) && break
+    sleep 0.1
+  done
+  check "${label}the swarm finished while the monitor was stopped ($n of 8)" test "$n" = 8
+}
+
 show_logs() {  # show_logs RUN_DIR: the end of every process log, when something went wrong
   for f in "$1"/logs/*.log; do
     [[ -f $f ]] || continue

@@ -17,11 +17,7 @@ short_scenario "$src" $steps "$work/s.yaml" || exit 1
 run=$!
 cleanup_pids+=($run)
 wait_for_steps "$work/run" 500
-for _ in $(seq 1 3000); do [[ $(wc -l <"$work/run/series.csv") -gt $((steps - 60)) ]] && break; sleep 0.01; done
-check "the monitor is running" pkill -STOP -f "flockmap-monitor --scenario $work/run/"
-finished() { grep -l "finished; keeping" "$work"/run/logs/{agent-*,leader}.log 2>/dev/null | wc -l; }
-for _ in $(seq 1 300); do (($(finished) == 8)) && break; sleep 0.1; done
-check "the swarm finished while the monitor was stopped ($(finished) of 8)" test "$(finished)" = 8
+stop_monitor_until_finished "$work/run" $((steps - 60)) ""
 pkill -KILL -f "flockmap-agent --id [0-9]* --scenario $work/run/"
 sleep 0.5
 pkill -KILL -f "flockmap-monitor --scenario $work/run/"

@@ -107,6 +107,7 @@ void check_same(const Scenario& a, const Scenario& b) {
   CHECK(a.agents.informed == b.agents.informed);
   CHECK(a.agents.sense_every == b.agents.sense_every);
   CHECK(a.agents.estimate_every == b.agents.estimate_every);
+  CHECK(same_bits(a.agents.max_speed, b.agents.max_speed));
   CHECK(a.consensus.design == b.consensus.design);
   CHECK(same_bits(a.consensus.c_v, b.consensus.c_v));
   CHECK(same_bits(a.consensus.f_w1, b.consensus.f_w1));
@@ -368,6 +369,17 @@ TEST_CASE("agent counts are checked", "[scenario][errors]") {
   check_error(edit_line("count: 7", "count: 99999999999"), "agents.count", "must be at most");
   CHECK(parse_scenario(edit_line("informed:", "informed: 7"), "t").agents.informed == 7);
   CHECK(parse_scenario(edit_line("informed:", "informed: 0"), "t").agents.informed == 0);
+}
+
+TEST_CASE("agents.max_speed: optional, 4 x leader.speed by default, positive", "[scenario]") {
+  CHECK(flockmap::scenario::builtin_paper_scenario().agents.max_speed == 1.8);
+  const Scenario fallback = parse_scenario(edit_line("max_speed:", ""), "test.yaml");
+  CHECK(fallback.agents.max_speed == 4.0 * fallback.leader.speed);
+  const Scenario faster = parse_scenario(
+      edit_line("speed: 0.45", "speed: 2", edit_line("max_speed:", "")), "test.yaml");
+  CHECK(faster.agents.max_speed == 8.0);
+  check_error(edit_line("max_speed:", "max_speed: 0"), "agents.max_speed", "");
+  check_error(edit_line("max_speed:", "max_speed: -1"), "agents.max_speed", "");
 }
 
 TEST_CASE("agents.capacity: ids for joining agents, never fewer than count", "[scenario]") {

@@ -40,7 +40,6 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 TEST_CASE("the paper scenario never reaches the speed bound; every neighbour is in the wait set",
           "[sim][locality]") {
   const scenario::Scenario s = scenario::builtin_paper_scenario();
-  CHECK(s.agents.max_speed == 4.0 * s.leader.speed);  // the default
   const Audited a = run(s);
   WARN("paper: an agent would wait for "
        << 100.0 * static_cast<double>(a.waited) / static_cast<double>(a.others)

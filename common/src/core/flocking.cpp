@@ -80,9 +80,9 @@ Vec2 flocking_control(const Kinematics& self, const std::vector<Kinematics>& nei
 
 bool integrate(Kinematics& k, const Vec2& u, double dt, double max_speed) {
   k.p += u * dt;
-  const double speed = k.p.norm();
-  const bool clamped = speed > max_speed;
-  if (clamped) k.p *= max_speed / speed;
+  const double speed2 = k.p.squaredNorm();
+  const bool clamped = speed2 > max_speed * max_speed;
+  if (clamped) k.p *= max_speed / std::sqrt(speed2);
   k.q += k.p * dt;
   return clamped;
 }
