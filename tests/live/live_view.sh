@@ -94,6 +94,17 @@ nice -n 10 timeout 60 python3 "$here/http_checks.py" 127.0.0.1 $port >"$work/htt
 rc=$?
 sed 's/^/     /' "$work/http.out"
 check "every HTTP check passed ($rc failed)" test $rc -eq 0
+# Checked now, while the swarm surely runs (step 2000 or so of 4000): by the time the browser
+# is done the run may be finishing, and a finishing monitor rightly stops serving.
+check "the monitor is still alive after all that (pid ${monitor:-not found})" \
+  bash -c "[[ -n '$monitor' ]] && kill -0 '$monitor'"
+# Up to three tries of 5 s: a stream the checks closed holds its server thread until its next
+# write fails, and under CI load one answer once took longer than 5 s (the attempts are shown).
+for attempt in 1 2 3; do
+  step=$(snapshot 'm["step"]')
+  [[ -n $step ]] && break
+done
+check "and still serving snapshots (step ${step:-none}, attempt $attempt of 3)" test -n "$step"
 
 # The page, as headless Chromium shows it.
 echo "browser ($(elapsed)):"
@@ -122,10 +133,6 @@ if [[ $rc -eq 0 ]]; then
   done
 fi
 
-check "the monitor is still alive after all that (pid ${monitor:-not found})" \
-  bash -c "[[ -n '$monitor' ]] && kill -0 '$monitor'"
-step=$(snapshot 'm["step"]')
-check "and still serving snapshots (step ${step:-none})" test -n "$step"
 
 wait $run
 rc=$?

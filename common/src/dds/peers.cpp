@@ -9,11 +9,15 @@ namespace flockmap::dds {
 void PeerTracker::participant_seen(const std::string& name, core::AgentId agent) {
   if (seen_.insert(name).second && agent >= 0 && agent < agents_) ++agents_seen_;
   gone_.erase(name);  // it came back (a paused process resumed, a link healed)
-  if (agent >= 0) heard(agent);
+  if (agent >= 0) {
+    present_.insert(agent);
+    heard(agent);
+  }
 }
 
 void PeerTracker::participant_left(const std::string& name, core::AgentId agent, bool dropped) {
   gone_.insert(name);
+  if (agent >= 0) present_.erase(agent);
   if (agent < 0 || agent >= agents_ || agent == self_) return;
   // An agent that sent its last step and left in good order is done, not lost (it waited
   // for its samples to be acknowledged before leaving). One that stopped answering (its
@@ -25,6 +29,12 @@ void PeerTracker::participant_left(const std::string& name, core::AgentId agent,
   } else if (!finished) {
     suspect(agent, "its DDS participant left before the end of the run");
   }
+}
+
+bool PeerTracker::others_answer(const std::vector<core::AgentId>& except) const {
+  return std::any_of(present_.begin(), present_.end(), [&](core::AgentId a) {
+    return a != self_ && !suspected(a) && std::find(except.begin(), except.end(), a) == except.end();
+  });
 }
 
 void PeerTracker::heard(core::AgentId a) {

@@ -122,6 +122,10 @@ class DdsBus final : public protocol::Bus {
   bool gone(Role r, core::AgentId id = 0) const;
   /// Agents whose participants have been discovered.
   int agents_seen() const { return peers_.agents_seen(); }
+  /// See PeerTracker::others_answer.
+  bool others_answer(const std::vector<core::AgentId>& except) const {
+    return peers_.others_answer(except);
+  }
 
   /// The latest step of the monitor's published map (-1: none yet). The leader reads the
   /// map from the start; an agent once it has called watch_map().

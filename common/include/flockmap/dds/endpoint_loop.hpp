@@ -146,6 +146,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
   clock::time_point leader_gone_since = clock::now();
   int ambiguous = 0;
   int silent_periods = 0;
+  int give_up_waits = 0;  // timeouts the monitor waited for the swarm to agree on a loss
   while (true) {
     bool progressed = false;
     bool done = false;
@@ -190,7 +191,21 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           for (core::AgentId a : waiting) {
             if (bus.suspected(a)) suspects.push_back(a);
           }
-          if (o.give_up && !suspects.empty()) {
+          // The monitor gives up on a suspect's samples only once the swarm cannot agree that
+          // it left: while other agents answer, the agreement may just be late (an agent that
+          // waits a timeout of its own for the same one holds up the steps that carry it:
+          // measured in CI, a monitor gave up 14 ms before such an agent went on), so it
+          // waits up to three more timeouts. With no one left to agree, one is enough.
+          const bool swarm_may_agree = bus.role() == Role::monitor && !suspects.empty() &&
+                                       bus.others_answer(suspects) && give_up_waits < 3;
+          if (swarm_may_agree) {
+            ++give_up_waits;
+            std::string ids;
+            for (core::AgentId a : suspects) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+            spdlog::warn("step {}: agents {} are lost; waiting for the swarm to agree that they "
+                         "left ({} of 3)",
+                         runner.step(), ids, give_up_waits);
+          } else if (o.give_up && !suspects.empty()) {
             std::string ids;
             for (core::AgentId a : suspects) ids += (ids.empty() ? "" : ",") + std::to_string(a);
             if (bus.role() == Role::monitor) {
@@ -240,6 +255,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     if (progressed) {
       last_progress = clock::now();
       ambiguous = 0;
+      give_up_waits = 0;
       continue;
     }
     bus.wait(tick, seen_events);  // returns at once if something came since the poll

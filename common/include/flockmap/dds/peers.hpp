@@ -37,6 +37,9 @@ class PeerTracker {
   bool seen(const std::string& name) const { return seen_.count(name) > 0; }
   bool gone(const std::string& name) const { return gone_.count(name) > 0; }
   int agents_seen() const { return agents_seen_; }
+  /// Whether some agent other than this one and those in `except` has a live participant
+  /// and is not suspected: one that can still take part in agreeing on a change.
+  bool others_answer(const std::vector<core::AgentId>& except) const;
   /// Of `among`, the agents furthest behind (see DdsBus::laggards).
   std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
   /// Every suspicion so far with its reason, in order (one that ended and came again is
@@ -52,6 +55,7 @@ class PeerTracker {
   std::set<std::string> seen_, gone_;
   int agents_seen_ = 0;
   std::set<core::AgentId> suspected_;
+  std::set<core::AgentId> present_;  ///< agents whose participant is discovered and not gone
   std::uint64_t returns_ = 0;
   std::map<core::AgentId, core::Step> last_pose_step_;
   std::map<core::AgentId, std::pair<core::Step, int>> progress_;
