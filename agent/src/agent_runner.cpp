@@ -1,6 +1,8 @@
 #include "flockmap/agent/agent_runner.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 
 namespace flockmap::agent {
 
@@ -217,13 +219,19 @@ bool AgentRunner::advance() {
 
     case Phase::poses: {
       roster_ = protocol::take_roster(membership_, bus_, t, true);
+      distant_now_ = skip_distant(t);
       if (roster_.present.size() > 1) go_alone_ = false;  // someone answers: not alone
-      if (!roster_.suspects.empty() && roster_.present.size() <= 1 && !go_alone_) {
-        // Every other member suspected (those not leaving): wait for them (give_up()).
+      if (roster_.present.size() <= 1 && suspects_every_other() && !go_alone_) {
+        // Every other member suspected, and no pose of this step from one: wait for them
+        // (give_up()). Those we already proposed to leave count: the others' poses of the
+        // step may have come before they went silent, and we proposed at once.
         if (stuck()) return true;
         if (alone_step_ != t) ++steps_alone_;
         alone_step_ = t;
-        waiting_for_ = roster_.suspects;
+        waiting_for_.clear();
+        for (core::AgentId a : roster_.members) {
+          if (a != node_.id()) waiting_for_.push_back(a);
+        }
         return false;
       }
       for (core::AgentId s : roster_.suspects) membership_.propose_leave(s, t);
@@ -240,6 +248,8 @@ bool AgentRunner::advance() {
         return true;
       }
       take_join_requests();
+      distant_ += distant_now_;
+      others_ += roster_.members.size() - 1;
       std::vector<protocol::Pose> poses;
       poses.reserve(roster_.present.size());
       for (const protocol::Pose* p : roster_.present) {
@@ -345,6 +355,47 @@ bool AgentRunner::advance() {
       return false;
   }
   return false;
+}
+
+bool AgentRunner::suspects_every_other() {
+  bool others = false;
+  for (core::AgentId a : roster_.members) {
+    if (a == node_.id()) continue;
+    if (!bus_.suspected(a)) return false;
+    others = true;
+  }
+  return others;
+}
+
+std::size_t AgentRunner::skip_distant(core::Step t) {
+  // Every agent moves at most d = max_speed dt per step (core::integrate clamps it), so a
+  // member j whose latest pose is of step s and farther than r + |t - s| d from our position
+  // of t is farther than r at t (triangle inequality): not a neighbour, whatever its pose of
+  // t says. We do not wait for it, and the neighbour set is the one the lock-step would give
+  // (AgentNode::observe_poses keeps only those within r). The reach is widened by a relative
+  // 1e-9 against rounding. A pose of a later step bounds j's position at t as well: j may
+  // be ahead of us, its pose of t gone from its writer's history before our readers were
+  // there to take it (we rejoined), and waiting for that pose would be waiting for good.
+  // Not at step 0 (there is no earlier pose).
+  const AgentConfig& c = node_.config();
+  const double d = c.max_speed * c.dt;
+  if (t == 0 || !std::isfinite(d) || roster_.waiting.empty()) return 0;
+  const core::Vec2 q = node_.kinematics().q;
+  const auto before = roster_.waiting.size();
+  roster_.waiting.erase(
+      std::remove_if(roster_.waiting.begin(), roster_.waiting.end(),
+                     [&](core::AgentId j) {
+                       const protocol::Pose* p = bus_.latest_pose(j);
+                       if (p == nullptr || p->step == t) return false;
+                       const auto steps = static_cast<double>(std::abs(t - p->step));
+                       const double reach = (c.comm_range + steps * d) * (1 + 1e-9);
+                       if ((p->q - q).squaredNorm() <= reach * reach) return false;
+                       // Its pose is not read at this step: what it announces is learned here.
+                       membership_.learn(p->changes, t);
+                       return true;
+                     }),
+      roster_.waiting.end());
+  return before - roster_.waiting.size();
 }
 
 void AgentRunner::take_handovers(core::Step t) {

@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
     const auto result = flockmap::dds::run_endpoint(runner, bus, s.agents.count, loop, stop, stats,
                                                     log_membership);
     stats.speed_clamps = node->speed_clamps();
+    stats.poses_not_waited_for = runner.distant();
+    stats.member_poses = runner.others();
     runtime::write_stats(stats_file, bus, stats, result);
     return runtime::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id), stats);
   });

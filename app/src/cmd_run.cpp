@@ -489,15 +489,23 @@ int run_swarm(const RunOptions& o) {
   m["leader_losses"] = leader_losses;
   m["monitor_restarts"] = monitor_restarts;
   m["monitor_losses"] = monitor_losses;
-  // Steps at which an agent's velocity was clamped to agents.max_speed, from their stats.
-  std::uint64_t clamps = 0;
+  // Sums over the agents' stats: steps at which an agent's velocity was clamped to
+  // agents.max_speed; member poses an agent went on without (local waiting), of all.
+  std::uint64_t clamps = 0, not_waited = 0, member_poses = 0;
+  auto add = [](const nlohmann::json& st, const char* key, std::uint64_t& sum) {
+    if (st.is_object() && st.contains(key) && st[key].is_number_unsigned()) {
+      sum += st[key].get<std::uint64_t>();
+    }
+  };
   for (int i = 0; i < s.agents.count; ++i) {
     const nlohmann::json st = read_json_object(logs / fmt::format("agent-{}.stats.json", i));
-    if (st.is_object() && st.contains("speed_clamps") && st["speed_clamps"].is_number_unsigned()) {
-      clamps += st["speed_clamps"].get<std::uint64_t>();
-    }
+    add(st, "speed_clamps", clamps);
+    add(st, "poses_not_waited_for", not_waited);
+    add(st, "member_poses", member_poses);
   }
   m["speed_clamps"] = clamps;
+  m["poses_not_waited_for"] = not_waited;
+  m["member_poses"] = member_poses;
   mf.close();
   {
     std::ofstream rewrite(out / "metrics.json");

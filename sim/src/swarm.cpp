@@ -326,6 +326,13 @@ SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir
   std::uint64_t clamps = 0;
   for (const auto& a : swarm.agents()) clamps += a->speed_clamps();
   metrics["speed_clamps"] = clamps;
+  std::uint64_t not_waited = 0, member_poses = 0;
+  for (const auto& r : swarm.agent_runners()) {
+    not_waited += r->distant();
+    member_poses += r->others();
+  }
+  metrics["poses_not_waited_for"] = not_waited;
+  metrics["member_poses"] = member_poses;
   metrics["map_cells_by_agent"] = monitor::cells_by_agent(swarm.monitor().global_map());
   const auto& c = swarm.hub().counts();
   metrics["bus_samples"] = {{"pose", c.pose},

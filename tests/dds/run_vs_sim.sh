@@ -20,6 +20,11 @@ check "trajectories.csv is byte-identical too" cmp "$work/run/trajectories.csv" 
 check "series.csv is byte-identical too" cmp "$work/run/series.csv" "$work/sim/series.csv"
 check "no agent was lost (metrics.json)" test "$(json "$work/run/metrics.json" "m['drops']")" = 0
 check "the summary says no agent was lost" grep -q "no agent was lost" "$work/run.out"
+# Local waiting: the agents went on without member poses that could not be their neighbours'
+# (and the files above are the lock-step's all the same).
+read -r not_waited member_poses < <(json "$work/run/metrics.json" "f\"{m['poses_not_waited_for']} {m['member_poses']}\"")
+check "the agents went on without $not_waited of $member_poses member poses (local waiting)" \
+  test "$not_waited" -gt 0 -a "$member_poses" -eq $((steps * 7 * 6))
 
 informed=$(sed -n 's/.*step 0: informed agents \([0-9,]*\).*/\1/p' "$work/run/logs/leader.log" | head -n 1)
 check "the leader chose 2 informed agents ($informed)" test "$(echo "$informed" | tr ',' '\n' | grep -c .)" = 2

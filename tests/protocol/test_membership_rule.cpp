@@ -2,13 +2,47 @@
 // step, in a fixed order, wherever they are learned from; lateness is counted, not hidden.
 #include <catch2/catch.hpp>
 
+#include <map>
 #include <vector>
 
+#include "flockmap/protocol/bus.hpp"
 #include "flockmap/protocol/membership.hpp"
 
 using flockmap::protocol::Membership;
 using flockmap::protocol::ViewChange;
 using Ids = std::vector<flockmap::core::AgentId>;
+
+namespace {
+using namespace flockmap;
+// A bus that holds only each agent's latest pose (what learn_ahead reads).
+class LatestPoses final : public protocol::Bus {
+ public:
+  std::map<core::AgentId, protocol::Pose> latest;
+  void publish(const protocol::Pose&) override {}
+  void publish(const protocol::Iterate&) override {}
+  void publish(const protocol::LeaderCommand&) override {}
+  void publish(const protocol::RoleAnnouncement&) override {}
+  void publish(const protocol::LeaderState&) override {}
+  void publish(const protocol::MeasurementReport&) override {}
+  void publish(const protocol::EstimateReport&) override {}
+  const protocol::Pose* pose(core::AgentId, core::Step) override { return nullptr; }
+  const protocol::Pose* latest_pose(core::AgentId a) override {
+    const auto it = latest.find(a);
+    return it == latest.end() ? nullptr : &it->second;
+  }
+  const protocol::Iterate* iterate(core::AgentId, core::Step, int) override { return nullptr; }
+  const protocol::LeaderCommand* leader_command(core::Step) override { return nullptr; }
+  bool role(core::AgentId, core::Step) override { return false; }
+  const protocol::LeaderState* leader_state(core::Step) override { return nullptr; }
+  const protocol::RoleAnnouncement* join_request(core::AgentId) override { return nullptr; }
+  const protocol::MeasurementReport* measurement(core::AgentId, core::Step) override {
+    return nullptr;
+  }
+  const protocol::EstimateReport* estimate(core::AgentId, core::Step) override { return nullptr; }
+  bool suspected(core::AgentId) override { return false; }
+  void release_before(core::Step) override {}
+};
+}  // namespace
 
 TEST_CASE("a change takes effect at its step and not before", "[protocol][membership]") {
   Membership m(8, 3, {0, 1, 2, 3});
@@ -96,4 +130,36 @@ TEST_CASE("bad arguments are refused", "[protocol][membership]") {
   Membership m(4, 3, {0});
   CHECK(m.learn({{9, false, 5}, {-1, true, 5}}, 0) == 0);  // ids beyond the capacity ignored
   CHECK(m.history().empty());
+}
+
+TEST_CASE("an observer reading ahead adopts only what the agents adopt", "[protocol][membership]") {
+  // The monitor reads the tracks ahead for leaves it waits on. The agents ignore the pose of a
+  // member that is leaving or out, and with it its proposals; so must the monitor. (Before,
+  // it adopted them and dropped agents that the swarm kept.)
+  Membership m(8, 3, {0, 1, 2, 3});
+  m.learn({ViewChange{2, false, 10}}, 5);  // 2 leaves at 10
+  CHECK(m.member_at(2, 9));
+  CHECK_FALSE(m.member_at(2, 10));
+  CHECK(m.members(5) == Ids{0, 1, 2, 3});  // member_at did not fold the view forward
+  LatestPoses bus;
+  protocol::Pose out;  // 2, out of the view at its pose's step, proposes that 3 leave
+  out.agent = 2;
+  out.step = 12;
+  out.changes = {ViewChange{3, false, 14}};
+  bus.latest[2] = out;
+  protocol::Pose leaving;  // 1, on its way out at its step, proposes that 0 leave
+  leaving.agent = 1;
+  leaving.step = 7;
+  leaving.changes = {ViewChange{1, false, 9}, ViewChange{0, false, 10}};
+  m.learn({ViewChange{1, false, 9}}, 5);
+  bus.latest[1] = leaving;
+  protocol::Pose member;  // 0, a member, proposes that 3 leave at 11
+  member.agent = 0;
+  member.step = 8;
+  member.changes = {ViewChange{3, false, 11}};
+  bus.latest[0] = member;
+  CHECK(protocol::learn_ahead(m, bus, 5));
+  CHECK(m.members(11) == Ids{0});  // 0's proposal adopted: at 11, 1, 2 and 3 are gone
+  CHECK(m.history().count(ViewChange{3, false, 14}) == 0);
+  CHECK(m.history().count(ViewChange{0, false, 10}) == 0);
 }

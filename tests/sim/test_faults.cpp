@@ -464,10 +464,26 @@ TEST_CASE("a partition that heals while the leaves are pending, or before anyone
   const scenario::Scenario s = paper();
   const Outcome clean = run(s, {});
   // 30 passes: suspected after 20, healed before the leaves both sides proposed take effect.
-  // Both sides' proposals then reach everyone, so every endpoint drops the same agents (the
-  // larger side's agents included) and they rejoin one by one; nothing late, no conflict.
+  // The proposals that went out before the heal then reach everyone, so every endpoint drops
+  // the same agents and they rejoin one by one; nothing late, no conflict. Which side's go
+  // out first is a matter of timing (a pose goes out only once the step's consensus rounds
+  // are done): here the smaller side's, so the larger side's agents leave and rejoin, and
+  // agents 2 and 3 are never dropped. Their samples of the steps the partition cut off
+  // from the monitor are then gone for good (the hub drops what a cut link carries; DDS
+  // would repair them from its history): the monitor gives up on them and says so, a gap
+  // of agents 2 and 3 only, within the partition's steps.
   const Outcome crossed = run(s, {partition(1500, 30, {2, 3})});
-  check_map(crossed, clean, 1.05);
+  {
+    Outcome without_gaps = crossed;
+    without_gaps.gaps.clear();
+    check_map(without_gaps, clean, 1.05);
+  }
+  for (const monitor::Gap& g : crossed.gaps) {
+    INFO("gap of agent " << g.agent << " at steps " << g.first << "-" << g.last);
+    CHECK((g.agent == 2 || g.agent == 3));
+    CHECK(g.first >= 1500);
+    CHECK(g.last <= 1500 + 30);
+  }
   CHECK(crossed.changed == crossed.changed_by_observers);
   CHECK(std::count(crossed.yields_by_agent.begin(), crossed.yields_by_agent.end(), 0) == 7);
   for (const auto& m : crossed.last_members) {

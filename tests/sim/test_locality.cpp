@@ -1,7 +1,9 @@
 // The bound that local waiting rests on (docs/LOCALITY.md), in process: no agent moves more
 // than agents.max_speed dt in a step (its velocity is clamped, each clamp counted), so every
 // agent within r of i at step t was within r + max_speed dt of i's position of t at step t-1,
-// and the wait set built from the poses of t-1 holds every neighbour (LocalityAudit).
+// and the wait set built from the poses of t-1 holds every neighbour (LocalityAudit). And
+// local waiting itself (AgentRunner): an agent that does not wait for the members the bound
+// rules out computes the same bits as the lock-step (max_speed infinite: it waits for all).
 #include <catch2/catch.hpp>
 
 #include <cstring>
@@ -18,6 +20,9 @@ namespace {
 struct Audited {
   std::uint64_t violations = 0, waited = 0, others = 0, clamps = 0;
   std::vector<double> map;
+  // What the agents' runners did (AgentRunner::distant, others): members' poses they did not
+  // wait for, of all the others' poses of their steps.
+  std::uint64_t not_waited = 0, member_poses = 0;
 };
 
 // `bound`: the audit's d (per step); negative: the scenario's max_speed dt.
@@ -28,6 +33,10 @@ Audited run(const scenario::Scenario& s, double bound = -1.0) {
   Audited a{audit.violations(), audit.waited(), audit.others(), 0,
             swarm.monitor().global_map().estimate};
   for (const auto& n : swarm.agents()) a.clamps += n->speed_clamps();
+  for (const auto& r : swarm.agent_runners()) {
+    a.not_waited += r->distant();
+    a.member_poses += r->others();
+  }
   return a;
 }
 
@@ -47,10 +56,16 @@ TEST_CASE("the paper scenario never reaches the speed bound; every neighbour is 
   CHECK(a.clamps == 0);
   CHECK(a.violations == 0);
   CHECK(a.waited < a.others);
-  // The bound is not in the way: without it, the same bits.
+  // The agents waited locally; without the bound they wait for everyone (the lock-step), and
+  // the map is the same, bit for bit.
+  WARN("paper: the agents did not wait for " << a.not_waited << " of " << a.member_poses
+                                             << " member poses");
+  CHECK(a.not_waited > 0);
   scenario::Scenario unbounded = s;
   unbounded.agents.max_speed = std::numeric_limits<double>::infinity();
-  CHECK(same_bits(run(unbounded).map, a.map));
+  const Audited lockstep = run(unbounded);
+  CHECK(lockstep.not_waited == 0);
+  CHECK(same_bits(lockstep.map, a.map));
   // (Built as if no one moved, d = 0, the audit finds no miss on this run either: no agent
   // came within range of another in one step by its own motion. The 200-agent case below
   // shows it catching the missing bound.)
@@ -68,6 +83,14 @@ TEST_CASE("200 agents: every neighbour is in the wait set, and the wait set is l
                       << static_cast<double>(a.waited) / (300.0 * 200.0) << " of 199 others");
   CHECK(a.violations == 0);
   CHECK(static_cast<double>(a.waited) < 0.25 * static_cast<double>(a.others));
+  // The runners went on without poses that had not come (those that had are read anyway),
+  // and the map is the lock-step's.
+  WARN("200 agents: the agents did not wait for " << a.not_waited << " of " << a.member_poses
+                                                  << " member poses");
+  CHECK(a.not_waited > 0);
+  scenario::Scenario unbounded = s;
+  unbounded.agents.max_speed = std::numeric_limits<double>::infinity();
+  CHECK(same_bits(run(unbounded).map, a.map));
   // A bound that binds: clamped, yet no neighbour is missed.
   scenario::Scenario slow = s;
   slow.agents.max_speed = 0.3;

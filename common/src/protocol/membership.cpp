@@ -48,6 +48,16 @@ std::vector<AgentId> Membership::eventual_members() const {
   return out;
 }
 
+bool Membership::member_at(AgentId a, Step s) const {
+  bool in = std::binary_search(members_.begin(), members_.end(), a);
+  if (s <= view_step_) return in;
+  for (auto it = all_.lower_bound(ViewChange{-1, false, view_step_ + 1});
+       it != all_.end() && it->effective <= s; ++it) {
+    if (it->agent == a) in = it->join;
+  }
+  return in;
+}
+
 const std::vector<AgentId>& Membership::members(Step s) {
   advance_to(s);
   return members_;
@@ -194,7 +204,13 @@ bool Membership::check(const std::vector<std::uint8_t>& theirs, Step s) {
 bool learn_ahead(Membership& m, Bus& bus, Step t) {
   const auto known = m.history().size();
   for (AgentId a = 0; a < m.capacity(); ++a) {
-    if (const Pose* p = bus.latest_pose(a); p != nullptr && p->step > t) m.learn(p->changes, t);
+    // Only from the members that the agents learn from (take_roster ignores the poses of one
+    // that is leaving or out, and with them its proposals): what the swarm does not adopt,
+    // an observer must not either. One that joins later is heard once the observer gets there.
+    const Pose* p = bus.latest_pose(a);
+    if (p == nullptr || p->step <= t) continue;
+    if (!m.member_at(a, p->step) || m.leaving(a, p->step)) continue;
+    m.learn(p->changes, t);
   }
   return m.history().size() != known;
 }

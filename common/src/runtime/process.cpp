@@ -93,7 +93,11 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   j["duplicates"] = bus.duplicates();
   j["filter_evaluations"] = bus.filter_evaluations();
   j["timeouts"] = stats.timeouts;
-  if (bus.role() == dds::Role::agent) j["speed_clamps"] = stats.speed_clamps;
+  if (bus.role() == dds::Role::agent) {
+    j["speed_clamps"] = stats.speed_clamps;
+    j["poses_not_waited_for"] = stats.poses_not_waited_for;
+    j["member_poses"] = stats.member_poses;
+  }
   nlohmann::json lost = nlohmann::json::array();
   for (const auto& [agent, reason] : bus.losses())
     lost.push_back({{"agent", agent}, {"reason", reason}});

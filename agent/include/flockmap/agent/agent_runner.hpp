@@ -15,7 +15,9 @@ namespace flockmap::agent {
 /// something new has arrived (the in-memory swarm: round-robin; a process: after a wait).
 ///
 /// Per step t: publish pose(t) (with this agent's view of step t and the membership changes
-/// it knows of); wait for pose(t) of every agreed member it does not suspect; at a selection
+/// it knows of); wait for pose(t) of every agreed member it does not suspect and that can be
+/// within communication range at t (local waiting: a member whose latest pose, of step s,
+/// lies farther than r + |t - s| max_speed dt cannot, see skip_distant()); at a selection
 /// step, take the leader's command if one came and announce it, then wait until min(k,
 /// members) announcements are in; at a sensing step, measure and run `rounds` consensus
 /// rounds, waiting each round for the iterates of the neighbours that list this agent too;
@@ -72,6 +74,12 @@ class AgentRunner {
   void give_up(const std::vector<core::AgentId>& agents);
   /// Steps at which this agent waited because it suspected every other member.
   core::Step steps_alone() const { return steps_alone_; }
+  /// Local waiting: of the other members' poses of every step this agent went through
+  /// (others()), how many it went on without, because they had not come and the speed bound
+  /// showed that their senders could not be its neighbours then (distant()). Poses that had
+  /// come are read anyway; so this depends on timing, the neighbour sets do not.
+  std::uint64_t distant() const { return distant_; }
+  std::uint64_t others() const { return others_; }
 
  private:
   bool advance();
@@ -84,6 +92,8 @@ class AgentRunner {
   void leave_swarm();
   void take_join_requests();
   void take_handovers(core::Step t);
+  std::size_t skip_distant(core::Step t);
+  bool suspects_every_other();
 
   AgentNode& node_;
   protocol::Bus& bus_;
@@ -106,6 +116,9 @@ class AgentRunner {
   bool go_alone_ = false;         ///< gave up waiting for the others (give_up)
   core::Step alone_step_ = -1;    ///< the last step at which it waited, alone
   core::Step steps_alone_ = 0;
+  std::size_t distant_now_ = 0;  ///< members skip_distant() took out of this step's wait
+  std::uint64_t distant_ = 0;
+  std::uint64_t others_ = 0;
 };
 
 const char* to_string(AgentRunner::Phase p);

@@ -50,6 +50,10 @@ struct LoopStats {
   std::uint64_t timeouts = 0;  ///< peers dropped by peer_timeout_seconds
   std::string refused;         ///< why this process refused to start (LoopResult::refused)
   std::uint64_t speed_clamps = 0;  ///< (agent) steps its velocity was clamped to max_speed
+  /// (agent) member poses it went on without (local waiting: AgentRunner::distant), of all
+  /// the other members' poses of its steps.
+  std::uint64_t poses_not_waited_for = 0;
+  std::uint64_t member_poses = 0;
 };
 
 /// An agent or the leader that has finished stays until the monitor's final map is out (at

@@ -55,6 +55,9 @@ class Membership {
   /// earlier steps are folded away).
   const std::vector<AgentId>& members(Step s);
   bool member(AgentId a, Step s);
+  /// Whether `a` is a member of step `s` by the changes known now, without folding the view
+  /// forward (s may lie ahead; for s at or before the view's step, the view's answer).
+  bool member_at(AgentId a, Step s) const;
 
   /// Adopts changes heard from another endpoint at step `now` (ones already known are
   /// ignored). Returns how many of them were new and late (effective <= now).
