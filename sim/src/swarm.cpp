@@ -212,70 +212,77 @@ std::string InProcessSwarm::describe_stall() const {
 }
 
 bool InProcessSwarm::run_until(core::Step steps) {
-  while (!all_finished() && monitor_runner_->step() < steps) {
-    start_link_faults();
-    bool progressed = false;
-    if (shuffle_) {
-      // Slots 0..N-1 are the agents, N the leader, N+1 the monitor; Fisher-Yates each pass.
-      const std::size_t n = agent_runners_.size();
-      std::vector<std::size_t> order(n + 2);
-      std::iota(order.begin(), order.end(), std::size_t{0});
-      for (std::size_t i = order.size() - 1; i > 0; --i) {
-        std::swap(order[i], order[shuffle_->next_u64() % (i + 1)]);
-      }
-      for (std::size_t slot : order) {
-        const bool p = slot < n    ? poll_agent(slot)
-                       : slot == n ? leader_->poll()
-                                   : monitor_runner_->poll();
-        progressed = p || progressed;
-      }
-    } else {
-      for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
-        progressed = poll_agent(i) || progressed;
-      }
-      progressed = leader_->poll() || progressed;
-      progressed = monitor_runner_->poll() || progressed;
+  while (!all_finished() && monitor_runner_->step() < steps) one_pass();
+  return all_finished();
+}
+
+bool InProcessSwarm::run_passes(long passes) {
+  for (long i = 0; i < passes && !all_finished(); ++i) one_pass();
+  return all_finished();
+}
+
+void InProcessSwarm::one_pass() {
+  start_link_faults();
+  bool progressed = false;
+  if (shuffle_) {
+    // Slots 0..N-1 are the agents, N the leader, N+1 the monitor; Fisher-Yates each pass.
+    const std::size_t n = agent_runners_.size();
+    std::vector<std::size_t> order(n + 2);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    for (std::size_t i = order.size() - 1; i > 0; --i) {
+      std::swap(order[i], order[shuffle_->next_u64() % (i + 1)]);
     }
-    if (hub_.pump() > 0) progressed = true;
-    ++pass_;
-    if (hub_.tick() > 0) progressed = true;
-    if (!progressed) {
-      // Waiting for the failure detector, a held sample, a link to heal, a pause or a joiner
-      // is not a stall.
-      bool waiting = hub_.changes_pending();
-      for (const SlotState& slot : slots_) {
-        waiting = waiting || slot.paused_until >= 0;
-      }
-      // Waiting only for agents it suspects (the monitor, for agents whose leave no one will
-      // announce; an agent that suspects every other member): give up on them, as the DDS
-      // loop does after its timeout.
-      auto only_suspects = [](const std::vector<core::AgentId>& stuck, protocol::Bus& bus) {
-        return !stuck.empty() && std::all_of(stuck.begin(), stuck.end(), [&](core::AgentId a) {
-          return bus.suspected(a);
-        });
-      };
-      if (!waiting && only_suspects(monitor_runner_->waiting_for(), hub_.monitor())) {
-        monitor_runner_->give_up(monitor_runner_->waiting_for());
+    for (std::size_t slot : order) {
+      const bool p = slot < n    ? poll_agent(slot)
+                     : slot == n ? leader_->poll()
+                                 : monitor_runner_->poll();
+      progressed = p || progressed;
+    }
+  } else {
+    for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
+      progressed = poll_agent(i) || progressed;
+    }
+    progressed = leader_->poll() || progressed;
+    progressed = monitor_runner_->poll() || progressed;
+  }
+  if (hub_.pump() > 0) progressed = true;
+  ++pass_;
+  if (hub_.tick() > 0) progressed = true;
+  if (!progressed) {
+    // Waiting for the failure detector, a held sample, a link to heal, a pause or a joiner
+    // is not a stall.
+    bool waiting = hub_.changes_pending();
+    for (const SlotState& slot : slots_) {
+      waiting = waiting || slot.paused_until >= 0;
+    }
+    // Waiting only for agents it suspects (the monitor, for agents whose leave no one will
+    // announce; an agent that suspects every other member): give up on them, as the DDS
+    // loop does after its timeout.
+    auto only_suspects = [](const std::vector<core::AgentId>& stuck, protocol::Bus& bus) {
+      return !stuck.empty() && std::all_of(stuck.begin(), stuck.end(), [&](core::AgentId a) {
+        return bus.suspected(a);
+      });
+    };
+    if (!waiting && only_suspects(monitor_runner_->waiting_for(), hub_.monitor())) {
+      monitor_runner_->give_up(monitor_runner_->waiting_for());
+      waiting = true;
+    }
+    for (std::size_t i = 0; !waiting && i < agent_runners_.size(); ++i) {
+      auto& r = *agent_runners_[i];
+      if (only_suspects(r.waiting_for(), hub_.agent(static_cast<core::AgentId>(i)))) {
+        r.give_up(r.waiting_for());
         waiting = true;
       }
-      for (std::size_t i = 0; !waiting && i < agent_runners_.size(); ++i) {
-        auto& r = *agent_runners_[i];
-        if (only_suspects(r.waiting_for(), hub_.agent(static_cast<core::AgentId>(i)))) {
-          r.give_up(r.waiting_for());
-          waiting = true;
-        }
-      }
-      if (!waiting) throw std::logic_error(describe_stall());
     }
-    core::Step oldest = std::min(leader_->step(), monitor_runner_->step());
-    for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
-      const auto& r = *agent_runners_[i];
-      if (slots_[i].crashed || !slots_[i].started || r.joining() || r.finished()) continue;
-      oldest = std::min(oldest, r.step());
-    }
-    hub_.release_before(oldest);
+    if (!waiting) throw std::logic_error(describe_stall());
   }
-  return all_finished();
+  core::Step oldest = std::min(leader_->step(), monitor_runner_->step());
+  for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
+    const auto& r = *agent_runners_[i];
+    if (slots_[i].crashed || !slots_[i].started || r.joining() || r.finished()) continue;
+    oldest = std::min(oldest, r.step());
+  }
+  hub_.release_before(oldest);
 }
 
 void InProcessSwarm::run() { run_until(schedule_.steps); }

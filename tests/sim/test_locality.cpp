@@ -6,9 +6,13 @@
 // rules out computes the same bits as the lock-step (max_speed infinite: it waits for all).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
+#include <queue>
+#include <sstream>
 
+#include "flockmap/core/graph.hpp"
 #include "flockmap/monitor/locality_audit.hpp"
 #include "flockmap/scenario/scenario.hpp"
 #include "flockmap/sim/swarm.hpp"
@@ -42,6 +46,43 @@ Audited run(const scenario::Scenario& s, double bound = -1.0) {
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// The poses of one step, as the monitor took them.
+class PosesAt final : public monitor::StepSink {
+ public:
+  explicit PosesAt(core::Step step) : step_(step) {}
+  void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& /*leader*/,
+               const monitor::SeriesRow& row) override {
+    if (row.step == step_) poses_ = poses;
+  }
+  const std::vector<protocol::Pose>& poses() const { return poses_; }
+
+ private:
+  core::Step step_;
+  std::vector<protocol::Pose> poses_;
+};
+
+// Hops from `from` in the neighbour graph of `poses` (-1: not connected).
+std::vector<int> hops_from(const std::vector<protocol::Pose>& poses, core::AgentId from, double r) {
+  std::vector<core::Vec2> q;
+  for (const auto& p : poses) q.push_back(p.q);
+  const auto adjacency = core::neighbour_sets(q, r);
+  std::vector<int> hops(poses.size(), -1);
+  std::queue<int> next;
+  hops[static_cast<std::size_t>(from)] = 0;
+  next.push(from);
+  while (!next.empty()) {
+    const int i = next.front();
+    next.pop();
+    for (int j : adjacency[static_cast<std::size_t>(i)]) {
+      if (hops[static_cast<std::size_t>(j)] < 0) {
+        hops[static_cast<std::size_t>(j)] = hops[static_cast<std::size_t>(i)] + 1;
+        next.push(j);
+      }
+    }
+  }
+  return hops;
 }
 
 }  // namespace
@@ -102,4 +143,86 @@ TEST_CASE("200 agents: every neighbour is in the wait set, and the wait set is l
   const std::uint64_t blind = run(s, 0.0).violations;
   INFO("violations without the speed bound in the wait set: " << blind);
   CHECK(blind > 0);
+}
+
+TEST_CASE("a stall stays local: an agent h hops from a paused one goes on to h - L steps ahead",
+          "[sim][locality]") {
+  // 50 agents, L = 2 consensus rounds a step. Agent `edge` (the farthest from the flock's
+  // centre) stops at step 200 for 300 passes, too short for anyone to suspect it. Each of
+  // its neighbours waits for its iterate of the round it stopped in; each of theirs for
+  // theirs one round later: the stall spreads one hop per round, so an agent h hops away
+  // stops L rounds a step later, h - L steps ahead (0 within L hops). The lock-step stops
+  // everyone at the next step's barrier. Either way the map is the one without the pause,
+  // bit for bit.
+  scenario::Scenario s = scenario::builtin_paper_scenario();
+  scenario::Overrides o;
+  o.agents = 50;
+  scenario::apply_overrides(s, o);
+  s.steps = 300;
+  s.consensus_iterations = 2;
+  const core::Step t0 = 200;
+  const int L = s.consensus_iterations;
+  PosesAt before(t0 - 1);
+  std::vector<double> clean;
+  {
+    sim::InProcessSwarm swarm(s, {&before});
+    swarm.run();
+    clean = swarm.monitor().global_map().estimate;
+  }
+  REQUIRE(before.poses().size() == 50);
+  core::Vec2 centre = core::Vec2::Zero();
+  for (const auto& p : before.poses()) centre += p.q / 50.0;
+  const auto edge = std::max_element(before.poses().begin(), before.poses().end(),
+                                     [&](const protocol::Pose& a, const protocol::Pose& b) {
+                                       return (a.q - centre).norm() < (b.q - centre).norm();
+                                     })->agent;
+  const std::vector<int> hops = hops_from(before.poses(), edge, s.agents.comm_range);
+
+  auto leads = [&](const scenario::Scenario& sc) {
+    sim::InProcessSwarm swarm(sc);
+    swarm.leader().set_lookahead(64);  // the informed agents do not wait for the leader here
+    swarm.set_detect_passes(10000);    // nobody suspects the paused agent
+    sim::Fault pause;
+    pause.kind = sim::Fault::Kind::pause;
+    pause.agent = edge;
+    pause.step = t0;
+    pause.passes = 300;
+    swarm.add_fault(pause);
+    swarm.run_until(t0 - 5);
+    swarm.run_passes(280);  // the pause has not ended yet
+    const auto& runners = swarm.agent_runners();
+    const core::Step stopped = runners[static_cast<std::size_t>(edge)]->step();
+    std::vector<core::Step> lead;
+    for (const auto& r : runners) lead.push_back(r->step() - stopped);
+    swarm.run();
+    CHECK(same_bits(swarm.monitor().global_map().estimate, clean));
+    return std::make_pair(stopped, lead);
+  };
+
+  const auto [stopped, lead] = leads(s);
+  CHECK(stopped == t0);
+  int farthest = 0;
+  std::ostringstream shown;
+  for (std::size_t i = 0; i < lead.size(); ++i) {
+    shown << " " << hops[i] << ":" << lead[i];
+    farthest = std::max(farthest, hops[i]);
+  }
+  WARN("hops:lead of each agent (L = " << L << "):" << shown.str());
+  for (std::size_t i = 0; i < lead.size(); ++i) {
+    INFO("agent " << i << ", " << hops[i] << " hops from the paused agent " << edge);
+    REQUIRE(hops[i] >= 0);  // one flock
+    CHECK(lead[i] == std::max(0, hops[i] - L));
+  }
+  CHECK(farthest - L >= 5);  // and some went well ahead
+
+  scenario::Scenario lockstep = s;
+  lockstep.agents.max_speed = std::numeric_limits<double>::infinity();
+  const auto [stopped_too, lead_too] = leads(lockstep);
+  CHECK(stopped_too == t0);
+  // The lock-step: those out of the stalled rounds finish step 200 and wait at the barrier of
+  // 201 for everyone's pose, the paused agent's too.
+  for (std::size_t i = 0; i < lead_too.size(); ++i) {
+    INFO("agent " << i << ", " << hops[i] << " hops from the paused agent " << edge);
+    CHECK(lead_too[i] == std::min(1, std::max(0, hops[i] - L)));
+  }
 }

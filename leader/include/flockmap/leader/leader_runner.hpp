@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <utility>
 #include <vector>
@@ -27,6 +28,9 @@ class LeaderRunner {
   /// do not wait for a leader that sees their poses late.
   LeaderRunner(protocol::Bus& bus, core::SweepPath path, const protocol::Schedule& schedule,
                double dt, int lookahead = 1);
+
+  /// Sends the commands of the next `steps` steps ahead from now on (see the constructor).
+  void set_lookahead(int steps) { lookahead_ = std::max(0, steps); }
 
   /// May the leader start step t? (Default: always.) A process paces the swarm to its
   /// monitor with this: informed agents wait for the leader's command every step, and the

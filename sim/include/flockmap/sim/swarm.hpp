@@ -71,6 +71,8 @@ class InProcessSwarm {
   /// Runs until the monitor has completed `steps` steps (or the run ends); returns whether
   /// the run has ended.
   bool run_until(core::Step steps);
+  /// Runs `passes` passes (or until the run ends); returns whether the run has ended.
+  bool run_passes(long passes);
 
   const monitor::MonitorNode& monitor() const { return *monitor_node_; }
   const std::vector<std::unique_ptr<agent::AgentNode>>& agents() const { return agents_; }
@@ -89,6 +91,7 @@ class InProcessSwarm {
 
  private:
   bool all_finished() const;
+  void one_pass();
   bool poll_agent(std::size_t i);
   core::Step swarm_step() const;
   void start_link_faults();
