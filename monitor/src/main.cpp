@@ -190,6 +190,7 @@ int main(int argc, char** argv) {
     m["dds_topics"] = topics;
     m["dds_rejected"] = rejected;
     m["dds_duplicates"] = bus.duplicates();
+    m["dds_conflicts"] = bus.conflicts();
     m["dds_timeouts"] = stats.timeouts;
     m["dds_profile"] = c.dds.profile;
     m["dds_domain"] = c.dds.domain;

@@ -27,4 +27,10 @@ check "the monitor rejected the hostile pose tracks ($track_rejected)" test "$tr
 agent_rejected=$(json "$work/run/logs/agent-0.stats.json" "sum(t['rejected'] for t in m['topics'].values())")
 check "agent 0 counted the hostile samples it rejected ($agent_rejected)" test "$agent_rejected" -gt 0
 check "no agent was lost" test "$(json "$work/run/metrics.json" "m['drops']")" = 0
+# Every far step the hostile publisher sends is a new number; the log says so a few times per
+# kind of reason, not once per number (it grew without bound, as did the table behind it).
+far=$(grep -c "rejected a sample on flockmap/pose: step [0-9]* outside" "$work/run/logs/agent-0.log")
+all=$(grep -c "rejected a sample" "$work/run/logs/agent-0.log")
+check "agent 0 logged the far-step poses $far times (at most 3), $all rejections in all (at most 200)" \
+  test "$far" -le 3 -a "$all" -le 200
 finish

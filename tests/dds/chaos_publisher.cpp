@@ -88,13 +88,14 @@ int main(int argc, char** argv) {
   for (long long k = 0; std::chrono::steady_clock::now() < end; ++k) {
     const int a = static_cast<int>(k % agents);
     const long long step = k % 50;
-    {  // poses: unknown agent, NaN, negative and far steps, and a forgery of agent a
+    {  // poses: unknown agent, NaN, negative and far steps (a new one each time: the rejection
+       // log must not grow with them), and a forgery of agent a
       for (auto [agent, s, x] :
            std::vector<std::tuple<int, long long, double>>{{agents + 7, step, 0.0},
                                                            {-1, step, 0.0},
                                                            {a, step, kNaN},
                                                            {a, -3, 0.0},
-                                                           {a, 1'000'000'000'000LL, 0.0},
+                                                           {a, 1'000'000'000'000LL + k, 0.0},
                                                            {a, step, 0.0}}) {
         wire::Pose m;
         m.agent(agent);

@@ -97,6 +97,40 @@ TEST_CASE("malformed pose tracks are refused with the reason", "[dds][convert]")
   dds::to_wire(track(3, 0, 3), w);
   w.y()[1] = std::numeric_limits<double>::quiet_NaN();
   CHECK(refused("not finite"));
+
+  // A first step near the largest int64: refused for it, its last step never computed (that
+  // sum overflowed, undefined behaviour, before the first step was checked).
+  dds::to_wire(track(3, 0, 3), w);
+  w.first_step(std::numeric_limits<std::int64_t>::max() - 1);
+  CHECK(refused("step 9223372036854775806 outside"));
+}
+
+TEST_CASE("iterates and measurements come only at sensing steps", "[dds][convert]") {
+  dds::Limits l = limits();
+  l.sense_every = 5;
+  protocol::Iterate it;
+  it.agent = 2;
+  it.step = 10;
+  it.round = 3;
+  wire::Iterate wi;
+  protocol::Iterate back;
+  dds::to_wire(it, wi);
+  CHECK(dds::from_wire(wi, l, back).empty());
+  it.step = 11;
+  dds::to_wire(it, wi);
+  CHECK(dds::from_wire(wi, l, back).find("not a sensing step") != std::string::npos);
+
+  protocol::MeasurementReport m;
+  m.agent = 2;
+  m.step = 15;
+  m.cells = {{4, 0.5, 0.1}};
+  wire::MeasurementReport wm;
+  protocol::MeasurementReport mback;
+  dds::to_wire(m, wm);
+  CHECK(dds::from_wire(wm, l, mback).empty());
+  m.step = 16;
+  dds::to_wire(m, wm);
+  CHECK(dds::from_wire(wm, l, mback).find("not a sensing step") != std::string::npos);
 }
 
 TEST_CASE("a reused wire object carries no cells of an earlier sample", "[dds][convert]") {

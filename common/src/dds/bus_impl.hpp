@@ -122,6 +122,19 @@ class DdsBus::Impl {
     Reader(Impl& impl, std::string topic, Convert<Wire> convert)
         : impl_(impl), topic_(std::move(topic)), convert_(std::move(convert)) {}
     void on_data_available(fdds::DataReader* reader) override {
+      // No exception leaves a DDS callback (it would end the process, on a thread that is not
+      // ours): one is reported as a sample refused, and the next sample is taken as usual.
+      try {
+        take_all(reader);
+      } catch (const std::exception& e) {
+        impl_.listener_failed(topic_, e.what());
+      } catch (...) {
+        impl_.listener_failed(topic_, "an unknown exception");
+      }
+    }
+
+   private:
+    void take_all(fdds::DataReader* reader) {
       // One object per type and thread, reused: see to_wire().
       static thread_local Wire w;
       fdds::SampleInfo info;
@@ -138,17 +151,40 @@ class DdsBus::Impl {
       }
     }
 
-   private:
+
     Impl& impl_;
     const std::string topic_;
     Convert<Wire> convert_;
   };
 
+  // From a listener's thread: an exception ended its callback. Reported on the owner's thread
+  // as a refused sample of `topic` (empty: a participant announcement, only logged).
+  void listener_failed(const std::string& topic, const char* what) noexcept {
+    try {
+      bus_.enqueue(
+          [this, topic, why = std::string("could not be taken in: ") + what] {
+            if (topic.empty()) {
+              spdlog::warn("a participant announcement {}", why);
+            } else {
+              bus_.note_rejected(topic, why);
+            }
+          },
+          -1);
+    } catch (...) {
+      // Out of memory, most likely: nothing more can be done on this thread.
+    }
+  }
+
   // On the owner's thread: a sample from the participant of `prefix`.
   void deliver(const std::string& topic, const frtps::GuidPrefix_t& prefix, const Apply& apply) {
     const Sender& sender = sender_of(prefix);
     ++bus_.counters_.at(topic).received;
-    const std::string why = apply(sender);
+    std::string why;
+    try {
+      why = apply(sender);
+    } catch (const std::exception& e) {
+      why = std::string("could not be taken in: ") + e.what();  // a sample never ends a run
+    }
     if (!why.empty()) {
       bus_.note_rejected(topic, why);  // changes nothing a runner waits for
     } else {
@@ -161,12 +197,21 @@ class DdsBus::Impl {
     explicit ParticipantListener(Impl& impl) : impl_(impl) {}
     void on_participant_discovery(fdds::DomainParticipant* /*p*/,
                                   frtps::ParticipantDiscoveryInfo&& info) override {
-      std::vector<std::uint8_t> user_data(info.info.m_userData.begin(), info.info.m_userData.end());
-      impl_.bus_.enqueue(
-          [&impl = impl_, name = info.info.m_participantName.to_string(),
-           prefix = info.info.m_guid.guidPrefix, status = info.status,
-           user_data = std::move(user_data)] { impl.on_participant(name, prefix, status, user_data); },
-          -1);
+      try {
+        std::vector<std::uint8_t> user_data(info.info.m_userData.begin(),
+                                            info.info.m_userData.end());
+        impl_.bus_.enqueue(
+            [&impl = impl_, name = info.info.m_participantName.to_string(),
+             prefix = info.info.m_guid.guidPrefix, status = info.status,
+             user_data = std::move(user_data)] {
+              impl.on_participant(name, prefix, status, user_data);
+            },
+            -1);
+      } catch (const std::exception& e) {
+        impl_.listener_failed("", e.what());  // see Reader::on_data_available
+      } catch (...) {
+        impl_.listener_failed("", "an unknown exception");
+      }
     }
 
    private:

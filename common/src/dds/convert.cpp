@@ -202,6 +202,10 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
   if (w.round() < 0 || w.round() >= l.rounds) {
     return "round " + std::to_string(w.round()) + " outside 0.." + std::to_string(l.rounds - 1);
   }
+  if (w.step() % std::max(1, l.sense_every) != 0) {
+    return "an iterate of step " + std::to_string(w.step()) + ", not a sensing step (every " +
+           std::to_string(l.sense_every) + ")";
+  }
   if (w.degree() < 0 || w.degree() >= l.agents) return "degree out of range";
   if (w.neighbours().size() != static_cast<std::size_t>(w.degree())) {
     return "a neighbour list of " + std::to_string(w.neighbours().size()) + " for degree " +
@@ -310,6 +314,10 @@ std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
   std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l),
                                   check_cells(w.cells(), l, {&w.value(), &w.variance()}));
   if (!why.empty()) return why;
+  if (w.step() % std::max(1, l.sense_every) != 0) {
+    return "a measurement of step " + std::to_string(w.step()) + ", not a sensing step (every " +
+           std::to_string(l.sense_every) + ")";
+  }
   for (double v : w.variance()) {
     if (!(v > 0.0)) return "variance not positive";
   }
@@ -396,8 +404,10 @@ std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<pro
     return "a track of " + std::to_string(n) + " poses (1 to " + std::to_string(l.track_every) +
            ")";
   }
-  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.first_step(), l),
-                                  check_step(w.first_step() + static_cast<std::int64_t>(n) - 1, l));
+  // The last step only once the first is known to be in range (a first step near the
+  // largest int64 would overflow).
+  std::string why = first_failure(check_agent(w.agent(), l), check_step(w.first_step(), l));
+  if (why.empty()) why = check_step(w.first_step() + static_cast<std::int64_t>(n) - 1, l);
   if (!why.empty()) return why;
   for (const auto* v : {&w.x(), &w.y(), &w.vx(), &w.vy()}) {
     for (double d : *v) {

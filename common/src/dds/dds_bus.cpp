@@ -4,6 +4,7 @@
 #include "flockmap/dds/dds_bus.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <functional>
 #include <mutex>
@@ -40,6 +41,19 @@ std::string participant_name(Role role, core::AgentId id) {
 namespace {
 // A scenario file far larger than any real one; a longer announcement is refused.
 constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
+// Why the mailbox did not take a sample ("" if it did).
+std::string why_refused(protocol::Mailbox::Put put) {
+  switch (put) {
+    case protocol::Mailbox::Put::added:
+      return "";
+    case protocol::Mailbox::Put::repeated:
+      return "duplicate sample";
+    case protocol::Mailbox::Put::conflict:
+      return "a different sample for a key already held (the first one is kept)";
+  }
+  return "";
+}
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -63,8 +77,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
     return sender.agent >= 0 && sender.agent == agent;
   };
   auto put = [this](auto&& m) -> std::string {
-    return mailbox_.put(std::forward<decltype(m)>(m)) ? std::string()
-                                                      : std::string("duplicate sample");
+    return why_refused(mailbox_.put(std::forward<decltype(m)>(m)));
   };
   // An agent's sample, kept only from that agent's participant.
   auto agents_own = [this, from_agent, put](auto&& m, const Sender& sender) {
@@ -97,9 +110,12 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
               const core::AgentId a = track.front().agent;
               if (!from_agent(a, sender)) return std::string("wrong sender");
               heard_pose(a, track.back().step);
-              int duplicates = 0;
-              for (const protocol::Pose& m : track) duplicates += mailbox_.put(m) ? 0 : 1;
-              return duplicates == 0 ? std::string() : std::string("duplicate sample");
+              std::string why;
+              for (const protocol::Pose& m : track) {
+                const std::string refused = why_refused(mailbox_.put(m));
+                if (why.empty()) why = refused;
+              }
+              return why;
             }));
   };
 
@@ -232,12 +248,22 @@ bool DdsBus::accept_sender(const std::string& /*topic*/, const std::string& send
 
 void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
   ++counters_.at(topic).rejected;
-  // Say so, but not a thousand times: the first few of each reason.
-  const std::string key = topic + ": " + why;
-  if (++reject_reasons_logged_[key] <= 3) {
-    spdlog::warn(
-        "rejected a sample on {}: {}{}", topic, why,
-        reject_reasons_logged_[key] == 3 ? " (further ones of this kind are only counted)" : "");
+  // Say so, but not a thousand times: the first few of each kind of reason. The kind is the
+  // reason without its numbers, which a hostile peer chooses (keyed by the whole text, each
+  // forged step made a new entry: the log and this table grew without bound), and there are
+  // at most kReasonKinds of them; any other goes under one more.
+  constexpr std::size_t kReasonKinds = 64;
+  std::string key = topic + ": ";
+  for (const char c : why) {
+    if (std::isdigit(static_cast<unsigned char>(c)) == 0) key += c;
+  }
+  if (reject_reasons_logged_.count(key) == 0 && reject_reasons_logged_.size() >= kReasonKinds) {
+    key = "(other reasons)";
+  }
+  const std::uint64_t seen = ++reject_reasons_logged_[key];
+  if (seen <= 3) {
+    spdlog::warn("rejected a sample on {}: {}{}", topic, why.substr(0, 200),
+                 seen == 3 ? " (further ones of this kind are only counted)" : "");
   }
 }
 

@@ -1,8 +1,52 @@
 #include "flockmap/protocol/mailbox.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace flockmap::protocol {
+
+namespace {
+template <class T, class Same>
+bool same_seq(const std::vector<T>& a, const std::vector<T>& b, Same same_item) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), same_item);
+}
+}  // namespace
+
+bool same(const Pose& a, const Pose& b) {
+  return a.agent == b.agent && a.step == b.step && a.q == b.q && a.p == b.p &&
+         a.informed == b.informed && a.view == b.view && a.changes == b.changes &&
+         a.handovers == b.handovers;
+}
+bool same(const Iterate& a, const Iterate& b) {
+  return a.agent == b.agent && a.step == b.step && a.round == b.round && a.degree == b.degree &&
+         a.neighbours == b.neighbours && a.sensing_range == b.sensing_range &&
+         same_seq(a.cells, b.cells, [](const core::CellState& x, const core::CellState& y) {
+           return x.cell == y.cell && x.x == y.x && x.y == y.y && x.variance == y.variance;
+         });
+}
+bool same(const LeaderCommand& a, const LeaderCommand& b) {
+  return a.recipient == b.recipient && a.step == b.step && a.q == b.q && a.p == b.p &&
+         a.handovers == b.handovers;
+}
+bool same(const RoleAnnouncement& a, const RoleAnnouncement& b) {
+  return a.agent == b.agent && a.step == b.step && a.join_at == b.join_at;
+}
+bool same(const LeaderState& a, const LeaderState& b) {
+  return a.step == b.step && a.q == b.q && a.p == b.p && a.informed == b.informed &&
+         a.progress == b.progress;
+}
+bool same(const MeasurementReport& a, const MeasurementReport& b) {
+  return a.agent == b.agent && a.step == b.step &&
+         same_seq(a.cells, b.cells, [](const core::Measurement& x, const core::Measurement& y) {
+           return x.cell == y.cell && x.value == y.value && x.variance == y.variance;
+         });
+}
+bool same(const EstimateReport& a, const EstimateReport& b) {
+  return a.agent == b.agent && a.step == b.step &&
+         same_seq(a.cells, b.cells, [](const core::CellEstimate& x, const core::CellEstimate& y) {
+           return x.cell == y.cell && x.estimate == y.estimate && x.confidence == y.confidence;
+         });
+}
 
 namespace {
 // Erases the entries of a map keyed by (step, ...) or by step whose step is below `step`.

@@ -91,6 +91,7 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
                           {"bytes_sent", k.bytes_sent}};
   }
   j["duplicates"] = bus.duplicates();
+  j["conflicts"] = bus.conflicts();
   j["filter_evaluations"] = bus.filter_evaluations();
   j["timeouts"] = stats.timeouts;
   if (bus.role() == dds::Role::agent) {

@@ -137,6 +137,8 @@ class DdsBus final : public protocol::Bus {
 
   const std::map<std::string, TopicCounters>& counters() const { return counters_; }
   std::uint64_t duplicates() const { return mailbox_.duplicates(); }
+  /// Samples refused because a different one with the same key was already held.
+  std::uint64_t conflicts() const { return mailbox_.conflicts(); }
   /// How many times this process's writers evaluated a content filter (one per sample and
   /// filtering reader matched): what writer-side filtering costs the sender.
   std::uint64_t filter_evaluations() const;

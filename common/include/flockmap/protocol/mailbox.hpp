@@ -9,51 +9,67 @@
 
 namespace flockmap::protocol {
 
+/// Whether two samples are the same, field by field (doubles compared as values; the wire
+/// admits no NaN).
+bool same(const Pose& a, const Pose& b);
+bool same(const Iterate& a, const Iterate& b);
+bool same(const LeaderCommand& a, const LeaderCommand& b);
+bool same(const RoleAnnouncement& a, const RoleAnnouncement& b);
+bool same(const LeaderState& a, const LeaderState& b);
+bool same(const MeasurementReport& a, const MeasurementReport& b);
+bool same(const EstimateReport& a, const EstimateReport& b);
+
 /// Received samples, keyed so that lookups never depend on arrival order. A second sample
-/// with the same key is refused (the first one stays) and counted.
+/// with the same key is refused (the first one stays) and counted: as a repeat if it is the
+/// same, bit for bit (a writer's history delivered again to a renewed reader), as a conflict
+/// if it differs (two senders, or a forgery: the first one wins, and the count says so).
 class Mailbox {
  public:
-  bool put(const Pose& m) {
-    if (!insert(poses_, std::make_pair(m.step, m.agent), m)) return false;
+  enum class Put { added, repeated, conflict };
+
+  Put put(const Pose& m) {
+    if (const Put r = insert(poses_, std::make_pair(m.step, m.agent), m); r != Put::added) {
+      return r;
+    }
     auto it = latest_.find(m.agent);
     if (it == latest_.end()) {
       latest_.emplace(m.agent, m);
     } else if (it->second.step < m.step) {
       it->second = m;
     }
-    return true;
+    return Put::added;
   }
-  bool put(const Iterate& m) {
+  Put put(const Iterate& m) {
     return insert(iterates_, std::make_tuple(m.step, m.round, m.agent), m);
   }
-  bool put(const LeaderCommand& m) { return insert(commands_, m.step, m); }
-  bool put(const RoleAnnouncement& m) {
+  Put put(const LeaderCommand& m) { return insert(commands_, m.step, m); }
+  Put put(const RoleAnnouncement& m) {
     if (m.join_at >= 0) {
       // Only the latest request of each agent matters; they are never released by step.
       auto& r = join_requests_[m.agent];
-      if (r.step > m.step && r.join_at >= 0) return false;
+      if (r.step > m.step && r.join_at >= 0) return Put::repeated;
       r = m;
-      return true;
+      return Put::added;
     }
     return insert(roles_, std::make_pair(m.step, m.agent), m);
   }
-  bool put(const LeaderState& m) { return insert(leader_states_, m.step, m); }
-  bool put(const MeasurementReport& m) {
+  Put put(const LeaderState& m) { return insert(leader_states_, m.step, m); }
+  Put put(const MeasurementReport& m) {
     return insert(measurements_, std::make_pair(m.step, m.agent), m);
   }
-  bool put(const EstimateReport& m) {
+  Put put(const EstimateReport& m) {
     return insert(estimates_, std::make_pair(m.step, m.agent), m);
   }
   // The same, taking over the cells of a message the caller no longer needs.
-  bool put(Iterate&& m) {
+  Put put(Iterate&& m) {
     const auto key = std::make_tuple(m.step, m.round, m.agent);
     return insert(iterates_, key, std::move(m));
   }
-  bool put(MeasurementReport&& m) {
+  Put put(MeasurementReport&& m) {
     const auto key = std::make_pair(m.step, m.agent);
     return insert(measurements_, key, std::move(m));
   }
-  bool put(EstimateReport&& m) {
+  Put put(EstimateReport&& m) {
     const auto key = std::make_pair(m.step, m.agent);
     return insert(estimates_, key, std::move(m));
   }
@@ -79,17 +95,25 @@ class Mailbox {
   /// Drops every sample of a step before `step`.
   void release_before(Step step);
 
-  /// Samples refused because one with the same key was already held.
+  /// Samples refused because one with the same key was already held: the same one again
+  /// (duplicates), or a different one (conflicts).
   std::uint64_t duplicates() const { return duplicates_; }
+  std::uint64_t conflicts() const { return conflicts_; }
 
  private:
   template <class Map, class Key, class Value>
-  bool insert(Map& map, const Key& key, Value&& v) {
-    if (!map.emplace(key, std::forward<Value>(v)).second) {
-      ++duplicates_;
-      return false;
+  Put insert(Map& map, const Key& key, Value&& v) {
+    const auto held = map.find(key);
+    if (held == map.end()) {
+      map.emplace(key, std::forward<Value>(v));
+      return Put::added;
     }
-    return true;
+    if (same(held->second, v)) {
+      ++duplicates_;
+      return Put::repeated;
+    }
+    ++conflicts_;
+    return Put::conflict;
   }
   template <class Map, class Key>
   static const typename Map::mapped_type* find(const Map& map, const Key& key) {
@@ -107,6 +131,7 @@ class Mailbox {
   std::map<std::pair<Step, AgentId>, MeasurementReport> measurements_;
   std::map<std::pair<Step, AgentId>, EstimateReport> estimates_;
   std::uint64_t duplicates_ = 0;
+  std::uint64_t conflicts_ = 0;
 };
 
 }  // namespace flockmap::protocol
