@@ -72,6 +72,7 @@ flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
 flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
 flockmap_add_dds_test(dds_kill_monitor kill_monitor.sh 22)
 flockmap_add_dds_test(dds_monitor_after_agents monitor_after_agents.sh 23)
+flockmap_add_dds_test(dds_squatter squatter.sh 24 $<TARGET_FILE:chaos_publisher>)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS

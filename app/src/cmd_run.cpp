@@ -74,6 +74,15 @@ nlohmann::json read_json_object(const fs::path& path) {
   return m.is_object() ? m : nlohmann::json(nullptr);
 }
 
+// Why a process stopped, if it did because another participant used its role's name (its
+// stats file says so: runtime::write_stats); "" otherwise.
+std::string name_taken(const fs::path& stats) {
+  const nlohmann::json st = read_json_object(stats);
+  return st.is_object() && st.contains("name_taken") && st["name_taken"].is_string()
+             ? st["name_taken"].get<std::string>()
+             : std::string();
+}
+
 // The monitor's metrics.json in `out` (null: none, or unreadable).
 nlohmann::json read_metrics(const fs::path& out) { return read_json_object(out / "metrics.json"); }
 
@@ -411,6 +420,9 @@ int run_swarm(const RunOptions& o) {
                               pm["incomplete_reason"].get<std::string>()
                         : "the monitor was lost (" + describe_status(*c.status) + ")";
         }
+      } else if (c.essential && !ok && !name_taken(logs / "leader.stats.json").empty()) {
+        // Another participant calls itself the leader: a new leader would meet it too.
+        failure = name_taken(logs / "leader.stats.json");
       } else if (c.essential && !ok && leader_restarts < kMaxRestarts &&
                  !(WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput)) {
         ++leader_restarts;
@@ -436,6 +448,17 @@ int run_swarm(const RunOptions& o) {
     if (!failure.empty() || monitor_done) break;
   }
   if (tty && progress.total > 0) std::cerr << "\n";
+  // A process that stopped because another participant used its role's name says which in
+  // its stats: that is why the run failed, whatever else went wrong after it.
+  if (!failure.empty()) {
+    for (int i = 0; i < s.agents.count; ++i) {
+      const std::string why = name_taken(logs / fmt::format("agent-{}.stats.json", i));
+      if (!why.empty()) {
+        failure = why;
+        break;
+      }
+    }
+  }
   // The monitor has written everything; the others are done or nearly so.
   stop_all(children, std::chrono::milliseconds(failure.empty() ? 5000 : 3000));
   close(pipe_fds[0]);

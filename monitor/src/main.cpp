@@ -165,7 +165,9 @@ int main(int argc, char** argv) {
           found_nobody ? "this monitor took up the run at step " + std::to_string(runner.step()) +
                              " but the swarm had finished or gone; the results are what its "
                              "checkpoint held"
-                       : std::string(flockmap::dds::describe(result));
+                       : result == flockmap::dds::LoopResult::name_taken
+                           ? stats.refused
+                           : std::string(flockmap::dds::describe(result));
       if (found_nobody) spdlog::error("{}", m["incomplete_reason"].get<std::string>());
     }
     m["wall_seconds"] = checkpointer.wall_seconds();

@@ -1,7 +1,9 @@
 // A hostile peer: publishes malformed samples (and well-formed ones that claim to be someone
 // else) on every flockmap topic for a while. The swarm must count and ignore all of it.
 //
-// usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS
+// usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS [NAME]
+// With NAME (for instance flockmap-agent-0) it is instead a squatter: a participant that takes
+// that name and sends nothing, for SECONDS.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -40,8 +43,8 @@ wire::Vec2 vec(double x, double y) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS\n");
+  if (argc != 5 && argc != 6) {
+    std::fprintf(stderr, "usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS [NAME]\n");
     return 2;
   }
   flockmap::dds::DdsOptions o;
@@ -51,6 +54,13 @@ int main(int argc, char** argv) {
   const int cells = std::atoi(argv[4]);
   o.participants = agents + 4;
   registerflockmapTypes();
+  if (argc == 6) {
+    DomainParticipant* squatter = flockmap::dds::create_participant(o, argv[5], nullptr);
+    if (squatter == nullptr) return 1;
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    DomainParticipantFactory::get_instance()->delete_participant(squatter);
+    return 0;
+  }
   DomainParticipant* p = flockmap::dds::create_participant(o, "flockmap-chaos", nullptr);
   Publisher* pub = p->create_publisher(PUBLISHER_QOS_DEFAULT);
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;

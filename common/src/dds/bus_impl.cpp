@@ -119,6 +119,7 @@ DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
   own_name_ = participant_name(bus.role_, bus.id_);
   participant_ = create_participant(options, own_name_, &participant_listener_);
   own_prefix_ = participant_->guid().guidPrefix;
+  names_.bind_self(own_name_, own_prefix_);
   register_recipient_filter(participant_);  // the agents' readers and the leader's writer
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

@@ -62,6 +62,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
     : role_(role),
       id_(id),
       limits_(limits),
+      lease_seconds_(options.lease_seconds),
       peers_(role == Role::agent ? id : -1, limits.agents, limits.steps) {
   // Every counter exists before the first reader does (deliver() looks them up).
   for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
@@ -244,6 +245,17 @@ DdsBus::~DdsBus() { impl_.reset(); }
 bool DdsBus::accept_sender(const std::string& /*topic*/, const std::string& sender,
                            const std::string& expected) {
   return sender == expected;
+}
+
+std::string DdsBus::name_taken_twice() const {
+  const auto grace = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.5 * lease_seconds_));
+  return impl_->names_.taken_twice(std::chrono::steady_clock::now(), grace,
+                                   [](const std::string& name) {
+                                     return agent_of(name) >= 0 ||
+                                            name == participant_name(Role::leader) ||
+                                            name == participant_name(Role::monitor);
+                                   });
 }
 
 void DdsBus::note_rejected(const std::string& topic, const std::string& why) {

@@ -1,15 +1,39 @@
 #include "name_binding.hpp"
 
+#include <sstream>
+
 namespace flockmap::dds::detail {
 
-bool NameBinding::discovered(const std::string& name, const Prefix& p, core::AgentId agent) {
+void NameBinding::bind_self(const std::string& name, const Prefix& p) {
+  prefix_of_name_[name] = p;
+  self_ = name;
+}
+
+bool NameBinding::discovered(const std::string& name, const Prefix& p, core::AgentId agent,
+                             Clock::time_point now) {
   if (prefix_of_name_.emplace(name, p).second) {
     sender_of_prefix_[p] = Sender{name, agent};
     return true;
   }
   if (prefix_of_name_.at(name) == p) return true;  // discovered again
+  const auto c = claimant_of_name_.find(name);
+  if (c == claimant_of_name_.end() || c->second != p) claimant_since_[name] = now;
   claimant_of_name_[name] = p;
   return false;
+}
+
+std::string NameBinding::taken_twice(Clock::time_point now, Clock::duration grace,
+                                     const std::function<bool(const std::string&)>& binds) const {
+  for (const auto& [name, claimant] : claimant_of_name_) {
+    if (!binds(name)) continue;
+    const auto since = claimant_since_.find(name);
+    if (since == claimant_since_.end() || now - since->second <= grace) continue;
+    std::ostringstream out;
+    out << name << " (participants " << prefix_of_name_.at(name)
+        << (name == self_ ? ", this process," : "") << " and " << claimant << ")";
+    return out.str();
+  }
+  return "";
 }
 
 NameBinding::Left NameBinding::left(const std::string& name, const Prefix& p,
@@ -18,7 +42,10 @@ NameBinding::Left NameBinding::left(const std::string& name, const Prefix& p,
   const auto it = prefix_of_name_.find(name);
   if (it == prefix_of_name_.end() || it->second != p) {
     const auto c = claimant_of_name_.find(name);
-    if (c != claimant_of_name_.end() && c->second == p) claimant_of_name_.erase(c);
+    if (c != claimant_of_name_.end() && c->second == p) {
+      claimant_of_name_.erase(c);
+      claimant_since_.erase(name);
+    }
     return out;
   }
   out.bound = true;
@@ -29,6 +56,7 @@ NameBinding::Left NameBinding::left(const std::string& name, const Prefix& p,
     prefix_of_name_[name] = next->second;
     sender_of_prefix_[next->second] = Sender{name, agent};
     claimant_of_name_.erase(next);
+    claimant_since_.erase(name);
     out.taken_over = true;
   }
   return out;

@@ -60,12 +60,26 @@ bool PeerTracker::suspect(core::AgentId a, const std::string& reason) {
   return true;
 }
 
+std::pair<core::Step, int> PeerTracker::progress_of(core::AgentId a) const {
+  const auto it = progress_.find(a);
+  return it == progress_.end() ? std::pair<core::Step, int>{-1, -2} : it->second;
+}
+
+core::AgentId PeerTracker::behind_elsewhere(const std::vector<core::AgentId>& among) const {
+  if (among.empty()) return -1;
+  auto oldest = progress_of(among.front());
+  for (core::AgentId a : among) oldest = std::min(oldest, progress_of(a));
+  for (core::AgentId a : present_) {
+    if (a == self_ || suspected(a) || std::find(among.begin(), among.end(), a) != among.end()) {
+      continue;
+    }
+    if (progress_.count(a) > 0 && progress_of(a) < oldest) return a;
+  }
+  return -1;
+}
+
 std::vector<core::AgentId> PeerTracker::laggards(const std::vector<core::AgentId>& among) const {
-  const std::pair<core::Step, int> never{-1, -2};
-  auto of = [&](core::AgentId a) {
-    const auto it = progress_.find(a);
-    return it == progress_.end() ? never : it->second;
-  };
+  auto of = [&](core::AgentId a) { return progress_of(a); };
   std::vector<core::AgentId> out;
   if (among.empty()) return out;
   auto oldest = of(among.front());

@@ -84,6 +84,7 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   nlohmann::json j;
   j["participant"] = dds::participant_name(bus.role(), bus.id());
   j["result"] = dds::describe(result);
+  if (result == dds::LoopResult::name_taken) j["name_taken"] = stats.refused;
   for (const auto& [topic, k] : bus.counters()) {
     j["topics"][topic] = {{"sent", k.sent},
                           {"received", k.received},
@@ -144,6 +145,11 @@ int work_done(int status, const std::string& who) {
 }
 
 int exit_status(dds::LoopResult r, const std::string& who, const dds::LoopStats& stats) {
+  if (r == dds::LoopResult::name_taken) {
+    std::fprintf(stderr, "%s: %s\n", who.c_str(), stats.refused.c_str());
+    spdlog::error("{}", stats.refused);
+    return work_done(kExitIncomplete, who);
+  }
   if (r == dds::LoopResult::refused) {
     std::fprintf(stderr, "%s: bad input: %s\n", who.c_str(), stats.refused.c_str());
     spdlog::error("{} refused to start: {}", who, stats.refused);

@@ -106,6 +106,12 @@ class DdsBus final : public protocol::Bus {
   /// is the oldest. When a lock-step swarm stalls, everyone waits on someone; the ones that
   /// stopped sending first are the cause, the others are waiting too.
   std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
+  /// With local waiting the agent furthest behind may be one this endpoint does not wait
+  /// for: the agents it waits for are then most likely waiting on it. Such an agent (alive,
+  /// not suspected, further behind than every one of `among`), or -1.
+  core::AgentId behind_elsewhere(const std::vector<core::AgentId>& among) const {
+    return peers_.behind_elsewhere(among);
+  }
 
   /// Suspects agent `a` (a timeout decided it) until it is heard from again.
   void declare_lost(core::AgentId a, const std::string& reason);
@@ -137,6 +143,12 @@ class DdsBus final : public protocol::Bus {
 
   const std::map<std::string, TopicCounters>& counters() const { return counters_; }
   std::uint64_t duplicates() const { return mailbox_.duplicates(); }
+  /// Without --secure a name proves nothing: a second live participant with the name of a
+  /// role (an agent's, the leader's, the monitor's; this process's own too) is an impostor or
+  /// a process started twice. Such a name, with both participants, once the two have lived
+  /// side by side for longer than a participant lease and a half (a dead one's lease runs
+  /// out within that: a restarted process is no squatter); "" if there is none.
+  std::string name_taken_twice() const;
   /// Samples refused because a different one with the same key was already held.
   std::uint64_t conflicts() const { return mailbox_.conflicts(); }
   /// How many times this process's writers evaluated a content filter (one per sample and
@@ -168,6 +180,7 @@ class DdsBus final : public protocol::Bus {
   Role role_;
   core::AgentId id_;
   Limits limits_;
+  double lease_seconds_;
   PeerTracker peers_;  ///< the failure detector
   // The inbox: all that DDS threads touch.
   std::mutex inbox_mutex_;

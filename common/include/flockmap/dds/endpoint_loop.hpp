@@ -41,14 +41,15 @@ struct LoopOptions {
   std::function<void(const std::vector<core::AgentId>&)> give_up;
 };
 
-enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, refused };
+enum class LoopResult { finished, interrupted, leader_lost, monitor_lost, refused, name_taken };
 
 const char* describe(LoopResult r);
 
 /// Counts of what went wrong, for metrics and summaries.
 struct LoopStats {
   std::uint64_t timeouts = 0;  ///< peers dropped by peer_timeout_seconds
-  std::string refused;         ///< why this process refused to start (LoopResult::refused)
+  std::string refused;         ///< why this process refused to start or stopped (refused,
+                               ///< name_taken)
   std::uint64_t speed_clamps = 0;  ///< (agent) steps its velocity was clamped to max_speed
   /// (agent) member poses it went on without (local waiting: AgentRunner::distant), of all
   /// the other members' poses of its steps.
@@ -89,6 +90,25 @@ inline void keep_for_monitor(DdsBus& bus, const LoopOptions& o, const std::atomi
   }
 }
 
+/// "1,4,5": agent ids for the log.
+inline std::string joined(const std::vector<core::AgentId>& ids) {
+  std::string out;
+  for (core::AgentId a : ids) out += (out.empty() ? "" : ",") + std::to_string(a);
+  return out;
+}
+
+/// Whether a role's name is used by two live participants (DdsBus::name_taken_twice): then
+/// this process stops (name_taken), saying which, since it cannot tell whose samples are
+/// whose.
+inline bool taken_twice(const DdsBus& bus, LoopStats& stats) {
+  const std::string which = bus.name_taken_twice();
+  if (which.empty()) return false;
+  stats.refused = "two live participants use the name " + which +
+                  ": an impostor, or a process started twice with the same role and id; "
+                  "without --secure a name proves nothing, so this process stops";
+  return true;
+}
+
 /// Runs `runner` (AgentRunner, LeaderRunner or MonitorRunner) to the end over `bus`: waits
 /// for the swarm to appear, then polls, flushes and waits in turn. Every wait is bounded.
 /// `stop` ends it early (interrupted). `after_poll` (may be empty) runs after every poll that
@@ -111,6 +131,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     const auto deadline = clock::now() + std::chrono::duration<double>(o.startup_seconds);
     bool config_checked = o.scenario_yaml.empty() || bus.role() == Role::leader;
     while (!stop) {
+      if (taken_twice(bus, stats)) return LoopResult::name_taken;
       if (!config_checked && bus.leader_scenario() != nullptr) {
         config_checked = true;
         if (bus.leader_version() != wire::PROTOCOL_VERSION) {
@@ -151,6 +172,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
   int ambiguous = 0;
   int silent_periods = 0;
   int give_up_waits = 0;  // timeouts the monitor waited for the swarm to agree on a loss
+  int behind_waits = 0;   // timeouts waited because someone we do not wait for is further behind
   while (true) {
     bool progressed = false;
     bool done = false;
@@ -159,6 +181,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       bus.receive();
       seen_events = bus.events();
       if (stop) return LoopResult::interrupted;
+      if (taken_twice(bus, stats)) return LoopResult::name_taken;
       progressed = runner.poll();
       if (progressed && after_poll) after_poll();
       done = runner.finished();
@@ -204,14 +227,12 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
                                        bus.others_answer(suspects) && give_up_waits < 3;
           if (swarm_may_agree) {
             ++give_up_waits;
-            std::string ids;
-            for (core::AgentId a : suspects) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+            const std::string ids = joined(suspects);
             spdlog::warn("step {}: agents {} are lost; waiting for the swarm to agree that they "
                          "left ({} of 3)",
                          runner.step(), ids, give_up_waits);
           } else if (o.give_up && !suspects.empty()) {
-            std::string ids;
-            for (core::AgentId a : suspects) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+            const std::string ids = joined(suspects);
             if (bus.role() == Role::monitor) {
               spdlog::warn("step {}: giving up on the samples of agents {}: lost, and the swarm "
                            "did not agree that they left; the results will say so",
@@ -224,13 +245,23 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           }
           const auto lag = bus.laggards(waiting);
           const int patience = lag.size() == waiting.size() ? 3 : 1;
-          if (waiting.size() > 1 && ambiguous < patience) {
+          // Local waiting: the one that stopped may be one we do not wait for, further behind
+          // than those we do, which wait on it (measured: a hung agent's neighbours' neighbours
+          // dropped its neighbours, 2 agents falsely in CI). Those that wait on it decide.
+          const core::AgentId elsewhere = bus.behind_elsewhere(lag);
+          if (elsewhere >= 0 && behind_waits < 3) {
+            ++behind_waits;
+            const std::string ids = joined(waiting);
+            spdlog::warn("step {}: the agents we wait for ({}) went quiet, and agent {} is further "
+                         "behind than they are; waiting on",
+                         runner.step(), ids, elsewhere);
+          } else if (waiting.size() > 1 && ambiguous < patience) {
             ++ambiguous;
-            std::string ids;
-            for (core::AgentId a : waiting) ids += (ids.empty() ? "" : ",") + std::to_string(a);
+            const std::string ids = joined(waiting);
             spdlog::warn("step {}: the agents we wait for ({}) all went quiet; waiting on",
                          runner.step(), ids);
           } else {
+            behind_waits = 0;
             ambiguous = 0;
             for (core::AgentId a : lag) {
               ++stats.timeouts;
@@ -260,6 +291,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       last_progress = clock::now();
       ambiguous = 0;
       give_up_waits = 0;
+      behind_waits = 0;
       continue;
     }
     bus.wait(tick, seen_events);  // returns at once if something came since the poll
@@ -278,6 +310,8 @@ inline const char* describe(LoopResult r) {
       return "the monitor was lost (or never came)";
     case LoopResult::refused:
       return "refused to start (its version or scenario differs from the leader's)";
+    case LoopResult::name_taken:
+      return "stopped: two live participants use one role's name";
   }
   return "?";
 }

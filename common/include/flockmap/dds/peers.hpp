@@ -42,6 +42,9 @@ class PeerTracker {
   bool others_answer(const std::vector<core::AgentId>& except) const;
   /// Of `among`, the agents furthest behind (see DdsBus::laggards).
   std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
+  /// An agent not in `among` (nor this one), alive and not suspected, that is further behind
+  /// than every agent of `among`, or -1 (see DdsBus::behind_elsewhere).
+  core::AgentId behind_elsewhere(const std::vector<core::AgentId>& among) const;
   /// Every suspicion so far with its reason, in order (one that ended and came again is
   /// listed twice).
   const std::vector<std::pair<core::AgentId, std::string>>& losses() const { return losses_; }
@@ -60,6 +63,8 @@ class PeerTracker {
   std::map<core::AgentId, core::Step> last_pose_step_;
   std::map<core::AgentId, std::pair<core::Step, int>> progress_;
   std::vector<std::pair<core::AgentId, std::string>> losses_;
+
+  std::pair<core::Step, int> progress_of(core::AgentId a) const;  ///< (-1, -2): never heard
 };
 
 }  // namespace flockmap::dds
