@@ -69,11 +69,15 @@ core::AgentId PeerTracker::behind_elsewhere(const std::vector<core::AgentId>& am
   if (among.empty()) return -1;
   auto oldest = progress_of(among.front());
   for (core::AgentId a : among) oldest = std::min(oldest, progress_of(a));
+  // Suspected ones count too: we may have given up on a hung agent (and gone on) while those
+  // we wait for still wait on it, their own timeouts running later than ours (CI: a hung
+  // agent's neighbour, waiting on it and on another, was dropped by an agent that had).
   for (core::AgentId a : present_) {
-    if (a == self_ || suspected(a) || std::find(among.begin(), among.end(), a) != among.end()) {
-      continue;
-    }
-    if (progress_.count(a) > 0 && progress_of(a) < oldest) return a;
+    if (a == self_ || std::find(among.begin(), among.end(), a) != among.end()) continue;
+    // Only one at most a step behind: those we wait for wait on it (a stall spreads a hop a
+    // round); one long behind left the swarm's steps (a hung agent whose leave was agreed).
+    const auto p = progress_of(a);
+    if (progress_.count(a) > 0 && p < oldest && p.first + 1 >= oldest.first) return a;
   }
   return -1;
 }

@@ -107,8 +107,9 @@ class DdsBus final : public protocol::Bus {
   /// stopped sending first are the cause, the others are waiting too.
   std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
   /// With local waiting the agent furthest behind may be one this endpoint does not wait
-  /// for: the agents it waits for are then most likely waiting on it. Such an agent (alive,
-  /// not suspected, further behind than every one of `among`), or -1.
+  /// for (or no longer waits for: it gave up on it first): the agents it waits for are then
+  /// most likely waiting on it. Such an agent (its participant alive, further behind than
+  /// every one of `among`), or -1.
   core::AgentId behind_elsewhere(const std::vector<core::AgentId>& among) const {
     return peers_.behind_elsewhere(among);
   }

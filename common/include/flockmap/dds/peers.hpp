@@ -42,8 +42,8 @@ class PeerTracker {
   bool others_answer(const std::vector<core::AgentId>& except) const;
   /// Of `among`, the agents furthest behind (see DdsBus::laggards).
   std::vector<core::AgentId> laggards(const std::vector<core::AgentId>& among) const;
-  /// An agent not in `among` (nor this one), alive and not suspected, that is further behind
-  /// than every agent of `among`, or -1 (see DdsBus::behind_elsewhere).
+  /// An agent not in `among` (nor this one) whose participant is alive, suspected or not,
+  /// that is further behind than every agent of `among`, or -1 (see DdsBus::behind_elsewhere).
   core::AgentId behind_elsewhere(const std::vector<core::AgentId>& among) const;
   /// Every suspicion so far with its reason, in order (one that ended and came again is
   /// listed twice).
