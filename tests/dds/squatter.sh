@@ -2,7 +2,7 @@
 # Without --secure a name proves nothing; a participant that takes a role's name is at least
 # noticed. A squatter named flockmap-agent-0 started before the swarm (it sends nothing): the
 # run stops with exit 1 and says that two participants use that name, naming both, within a
-# few leases; every process that met it says so in its log. Then one named flockmap-leader.
+# few leases, and the process that stopped says so in its log. Then one named flockmap-leader.
 # usage (inside scripts/netns-run): squatter.sh BIN_DIR SOURCE_DIR DOMAIN CHAOS_PUBLISHER
 source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3 chaos=$4
@@ -24,7 +24,9 @@ for name in flockmap-agent-0 flockmap-leader; do
   check "[$name] the run stops with exit 1 (got $rc, after $took s)" test $rc -eq 1
   check "[$name] and says that two live participants use the name $name, naming both" \
     grep -q "two live participants use the name $name (participants [0-9a-f.]*.* and [0-9a-f.]*)" "$work/run-$name.out"
+  # The first process to see it stops, and flockmap run then stops the others, so how many
+  # logs say so depends on timing (1 to 6 of 9 seen): at least the one that stopped.
   n=$(grep -l "two live participants use the name $name" "$work/run-$name"/logs/*.log 2>/dev/null | wc -l)
-  check "[$name] the processes that met it say so in their logs ($n of 9)" test "$n" -ge 2
+  check "[$name] the process that stopped says so in its log ($n of 9 do)" test "$n" -ge 1
 done
 finish
