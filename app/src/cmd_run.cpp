@@ -420,9 +420,11 @@ int run_swarm(const RunOptions& o) {
                               pm["incomplete_reason"].get<std::string>()
                         : "the monitor was lost (" + describe_status(*c.status) + ")";
         }
-      } else if (c.essential && !ok && !name_taken(logs / "leader.stats.json").empty()) {
+      } else if (const std::string taken =
+                     c.essential && !ok ? name_taken(logs / "leader.stats.json") : "";
+                 !taken.empty()) {
         // Another participant calls itself the leader: a new leader would meet it too.
-        failure = name_taken(logs / "leader.stats.json");
+        failure = taken;
       } else if (c.essential && !ok && leader_restarts < kMaxRestarts &&
                  !(WIFEXITED(*c.status) && WEXITSTATUS(*c.status) == kExitBadInput)) {
         ++leader_restarts;

@@ -103,11 +103,9 @@ class Mailbox {
  private:
   template <class Map, class Key, class Value>
   Put insert(Map& map, const Key& key, Value&& v) {
-    const auto held = map.find(key);
-    if (held == map.end()) {
-      map.emplace(key, std::forward<Value>(v));
-      return Put::added;
-    }
+    // try_emplace leaves v untouched when the key is already held, so v can still be compared.
+    const auto [held, added] = map.try_emplace(key, std::forward<Value>(v));
+    if (added) return Put::added;
     if (same(held->second, v)) {
       ++duplicates_;
       return Put::repeated;
