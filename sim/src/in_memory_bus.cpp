@@ -13,33 +13,40 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
       : hub_(hub), self_(self), index_(self ? *self : kObserver) {}
 
   void publish(const protocol::Pose& m) override {
+    if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.pose;
     hub_.broadcast(index_, m);
   }
   void publish(const protocol::Iterate& m) override {
+    if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.iterate;
     hub_.counts_.iterate_cells += m.cells.size();
     hub_.broadcast(index_, m);
   }
   void publish(const protocol::LeaderCommand& m) override {
+    if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.leader_command;
     hub_.published_ = true;
     const auto it = hub_.commands_.find(m.recipient);
     if (it != hub_.commands_.end()) hub_.send(index_, m.recipient, it->second, m);
   }
   void publish(const protocol::RoleAnnouncement& m) override {
+    if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.role;
     hub_.broadcast(index_, m);
   }
   void publish(const protocol::LeaderState& m) override {
+    if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.leader_state;
     hub_.broadcast(index_, m);
   }
   void publish(const protocol::MeasurementReport& m) override {
+    if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.measurement;
     hub_.broadcast(index_, m);
   }
   void publish(const protocol::EstimateReport& m) override {
+    if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.estimate;
     hub_.broadcast(index_, m);
   }

@@ -17,6 +17,9 @@
 namespace flockmap::dds {
 
 namespace detail {
+// Why the payload this thread deserialised last was refused (Guarded, below), or "".
+thread_local std::string refused_payload;
+
 // The agent id in a participant name "flockmap-agent-K", or -1.
 core::AgentId agent_of(const std::string& name) {
   static const std::string prefix = "flockmap-agent-";
@@ -57,7 +60,9 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
   return q;
 }
 
-fdds::DataReaderQos reader_qos(const QosPlan& plan) {
+std::string take_refusal() { return std::exchange(refused_payload, std::string()); }
+
+fdds::DataReaderQos reader_qos(const QosPlan& plan, std::size_t largest) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind =
@@ -67,8 +72,20 @@ fdds::DataReaderQos reader_qos(const QosPlan& plan) {
   q.resource_limits().max_instances = plan.reader_instances;
   q.resource_limits().max_samples_per_instance = plan.depth;
   q.resource_limits().max_samples = (plan.reader_instances + 1) * plan.depth;
-  q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
-  q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // A fixed pool of payloads of the largest genuine sample (the type's size, Guarded): a
+  // longer one is dropped by Fast DDS before it takes any memory. With payloads that grew on
+  // demand, a flood of oversized samples left each reader's pool holding its depth of them
+  // (agent 0: +3.6 MB in 20 s). Only what a few MB hold is allocated up front; the pool grows
+  // to max_samples as needed. A topic whose largest sample is huge (the scenario text) keeps
+  // payloads that grow, and the length check alone.
+  constexpr std::size_t kFixedPoolUpTo = 1 << 18;
+  constexpr std::size_t kUpFront = 4 << 20;
+  const auto up_front = static_cast<std::int32_t>(std::max<std::size_t>(1, kUpFront / largest));
+  q.resource_limits().allocated_samples =
+      std::min({q.resource_limits().max_samples, 64, up_front});
+  q.endpoint().history_memory_policy = largest <= kFixedPoolUpTo
+                                           ? frtps::PREALLOCATED_MEMORY_MODE
+                                           : frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
   return q;
 }
@@ -82,16 +99,39 @@ namespace {
 // calls getKey() on the writing thread while its reader's history calls it on a DDS thread.
 // ThreadSanitizer caught the two filling the buffer at once (flockmap/config, in an agent),
 // which can give a sample another instance's handle. One at a time.
+//
+// And a payload longer than a genuine sample of the swarm can be is refused before it is
+// deserialised (fastddsgen's code checks no IDL bound: a hostile sample with long sequences
+// would be held whole); so is one whose deserialisation throws. The reader that took it
+// learns why (take_refusal) and reports it as a refused sample.
 template <class PubSub>
-class KeyLocked final : public PubSub {
+class Guarded final : public PubSub {
  public:
+  explicit Guarded(std::size_t largest) : largest_(largest) {
+    this->m_typeSize = static_cast<std::uint32_t>(largest);  // the readers' payload size
+  }
   bool getKey(void* data, frtps::InstanceHandle_t* handle, bool force_md5) override {
     std::lock_guard<std::mutex> held(mutex_);
     return PubSub::getKey(data, handle, force_md5);
   }
+  bool deserialize(frtps::SerializedPayload_t* payload, void* data) override {
+    if (payload->length > largest_) {
+      detail::refused_payload = "a sample of " + std::to_string(payload->length) +
+                        " bytes, more than the " + std::to_string(largest_) +
+                        " a genuine one can take";
+      return true;  // taken, and refused by the reader (see take_refusal)
+    }
+    try {
+      return PubSub::deserialize(payload, data);
+    } catch (const std::exception& e) {
+      detail::refused_payload = std::string("could not be deserialised: ") + e.what();
+      return true;
+    }
+  }
 
  private:
   std::mutex mutex_;
+  std::size_t largest_;
 };
 
 std::string prefix_text(const frtps::GuidPrefix_t& p) {
@@ -148,7 +188,8 @@ DdsBus::Impl::~Impl() {
 
 template <class PubSub>
 fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
-  fdds::TypeSupport type(new KeyLocked<PubSub>());
+  fdds::TypeSupport type(
+      new Guarded<PubSub>(largest_sample_bytes<typename PubSub::type>(bus_.limits_)));
   type->auto_fill_type_object(true);
   type->auto_fill_type_information(true);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {

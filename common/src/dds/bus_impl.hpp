@@ -41,12 +41,17 @@ namespace detail {
 // The agent id in a participant name "flockmap-agent-K", or -1.
 core::AgentId agent_of(const std::string& name);
 
+// Why the sample this thread took last was refused before it was deserialised (too long, or
+// unreadable), or "" if it was not; clears it.
+std::string take_refusal();
+
 // With max_blocking_time 1 s: about as long as a dead reader's lease (DdsOptions).
 inline constexpr int kWriteAttempts = 30;
 
 /// Every topic is reliable and keep-last, sized by its QosPlan (topics.hpp).
 fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents);
-fdds::DataReaderQos reader_qos(const QosPlan& plan);
+/// `largest`: the longest payload a genuine sample of the topic takes (largest_sample_bytes).
+fdds::DataReaderQos reader_qos(const QosPlan& plan, std::size_t largest);
 
 /// What a listener thread hands to the owner's thread (see DdsBus::enqueue): a sample that it
 /// converted and checked on its own (from_wire), to be applied once the sender is known;
@@ -91,6 +96,7 @@ using detail::Convert;
 using detail::Delivery;
 using detail::kWriteAttempts;
 using detail::reader_qos;
+using detail::take_refusal;
 using detail::Sender;
 using detail::writer_qos;
 
@@ -138,11 +144,15 @@ class DdsBus::Impl {
       // One object per type and thread, reused: see to_wire().
       static thread_local Wire w;
       fdds::SampleInfo info;
+      take_refusal();  // one of another sample (deserialised elsewhere on this thread)
       while (reader->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+        const std::string refused = take_refusal();
         if (!info.valid_data) continue;
         const auto prefix = info.sample_identity.writer_guid().guidPrefix;
         if (prefix == impl_.own_prefix_) continue;  // already in the mailbox (see post())
-        Delivery d = convert_(w);
+        Delivery d = refused.empty()
+                         ? convert_(w)
+                         : Delivery{[refused](const Sender&) { return refused; }, -1};
         impl_.bus_.enqueue(
             [&impl = impl_, topic = &topic_, prefix, apply = std::move(d.apply)] {
               impl.deliver(*topic, prefix, apply);
@@ -267,7 +277,7 @@ void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescript
                               Convert<Wire> convert) {
   auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(convert));
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
-  const fdds::DataReaderQos qos = reader_qos(plan);
+  const fdds::DataReaderQos qos = reader_qos(plan, largest_sample_bytes<Wire>(bus_.limits_));
   fdds::DataReader* r = subscriber_->create_datareader(description, qos, listener.get(),
                                                        fdds::StatusMask::data_available());
   if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);

@@ -27,9 +27,31 @@ std::string check_agent(std::int32_t a, const Limits& l, const char* what = "age
   return "";
 }
 
+std::string fmt_bound(const char* what, double v, double lo, double hi, const char* why) {
+  char text[200];
+  std::snprintf(text, sizeof text, "%s %.6g outside %.6g..%.6g (%s)", what, v, lo, hi, why);
+  return text;
+}
+
 std::string check_step(std::int64_t s, const Limits& l) {
   if (s < 0 || s >= l.steps) {
     return "step " + std::to_string(s) + " outside 0.." + std::to_string(l.steps - 1);
+  }
+  return "";
+}
+
+// Rounding room for a bound met with equality (a sum of thousands of terms, a convex
+// combination computed as 1 - sum): far below what changes a map, far above rounding.
+constexpr double kSlack = 1e-9;
+
+bool within(double v, double lo, double hi) {
+  return v >= lo * (1.0 - kSlack) && v <= hi * (1.0 + kSlack);
+}
+
+std::string check_variance(double v, int agent, const Limits& l) {
+  if (!within(v, l.min_variance(agent), l.max_variance(agent))) {
+    return fmt_bound("variance", v, l.min_variance(agent), l.max_variance(agent),
+                     "the measurement model's bounds for the agent's sensing range");
   }
   return "";
 }
@@ -146,6 +168,35 @@ std::string first_failure(const Checks&... checks) {
 
 }  // namespace
 
+double Limits::min_variance(int a) const {
+  const double r = sensing_range[static_cast<std::size_t>(a)];
+  return c_v / (r * r);
+}
+
+double Limits::max_variance(int a) const {
+  const double r = sensing_range[static_cast<std::size_t>(a)];
+  return (r * r + c_v) / (r * r);
+}
+
+double Limits::max_confidence(core::Step step) const {
+  const core::Step every = std::max(1, sense_every);
+  return static_cast<double>(step / every + 1) * max_step_confidence;
+}
+
+void set_physical_bounds(Limits& l, const std::vector<double>& ranges, double c_v, bool ratio) {
+  l.sensing_range.clear();
+  l.c_v = c_v;
+  l.max_step_confidence = 1.0;
+  if (ranges.empty()) return;
+  double widest = 0.0;
+  for (int a = 0; a < l.agents; ++a) {
+    const double r = ranges[static_cast<std::size_t>(a) % ranges.size()];
+    l.sensing_range.push_back(r);
+    widest = std::max(widest, r);
+  }
+  if (ratio) l.max_step_confidence = widest * widest / c_v;
+}
+
 void to_wire(const protocol::Pose& m, wire::Pose& out) {
   out.agent(m.agent);
   out.step(m.step);
@@ -223,6 +274,21 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
   for (std::size_t i = 0; i < w.cells().size(); ++i) {
     if (w.variance()[i] < 0.0) return "negative variance";
     if (w.y()[i] < 0.0) return "negative confidence";
+  }
+  if (l.physical()) {
+    const double range = l.sensing_range[static_cast<std::size_t>(w.agent())];
+    if (w.sensing_range() != range) {
+      return fmt_bound("sensing range", w.sensing_range(), range, range, "the scenario's");
+    }
+    for (std::size_t i = 0; i < w.cells().size(); ++i) {
+      if (w.variance()[i] != 0.0) {
+        if (auto bad = check_variance(w.variance()[i], w.agent(), l); !bad.empty()) return bad;
+      }
+      if (!within(w.y()[i], 0.0, l.max_step_confidence)) {
+        return fmt_bound("confidence iterate", w.y()[i], 0.0, l.max_step_confidence,
+                         "what one step's consensus can reach");
+      }
+    }
   }
   out.agent = w.agent();
   out.step = w.step();
@@ -320,6 +386,9 @@ std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
   }
   for (double v : w.variance()) {
     if (!(v > 0.0)) return "variance not positive";
+    if (l.physical()) {
+      if (auto bad = check_variance(v, w.agent(), l); !bad.empty()) return bad;
+    }
   }
   out.agent = w.agent();
   out.step = w.step();
@@ -348,8 +417,12 @@ std::string from_wire(const wire::EstimateReport& w, const Limits& l,
   std::string why = first_failure(check_agent(w.agent(), l), check_step(w.step(), l),
                                   check_cells(w.cells(), l, {&w.estimate(), &w.confidence()}));
   if (!why.empty()) return why;
+  const double most = l.physical() ? l.max_confidence(w.step()) : 0.0;
   for (double c : w.confidence()) {
     if (!(c > 0.0)) return "confidence not positive";
+    if (l.physical() && !within(c, 0.0, most)) {
+      return fmt_bound("confidence", c, 0.0, most, "what the sensing steps so far can give");
+    }
   }
   out.agent = w.agent();
   out.step = w.step();
@@ -431,6 +504,114 @@ std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<pro
     p.handovers = handovers;
   }
   return "";
+}
+
+namespace {
+
+// Room for what the count of a sequence cannot tell (alignment), and a margin.
+constexpr std::size_t kHeaderBytes = 4 + 64;
+
+std::size_t agents_of(const Limits& l) { return static_cast<std::size_t>(std::max(l.agents, 1)); }
+std::size_t cells_of(const Limits& l) { return static_cast<std::size_t>(std::max(l.cells, 1)); }
+// The membership changes and handovers a receiver accepts (changes_from_wire and
+// handovers_from_wire), filled in.
+template <class W>
+void largest_changes(const Limits& l, W& w) {
+  const std::size_t n = 4 * agents_of(l) + 8;
+  w.change_agent().resize(n);
+  w.change_join().resize(n);
+  w.change_effective().resize(n);
+}
+template <class W>
+void largest_handovers(const Limits& l, W& w) {
+  const std::size_t n = 2 * agents_of(l) + 8;
+  w.handover_from().resize(n);
+  w.handover_to().resize(n);
+  w.handover_at().resize(n);
+}
+
+}  // namespace
+
+template <>
+std::size_t largest_sample_bytes<wire::Pose>(const Limits& l) {
+  wire::Pose w;
+  w.view().resize((agents_of(l) + 7) / 8);
+  largest_changes(l, w);
+  largest_handovers(l, w);
+  return wire::Pose::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::PoseTrack>(const Limits& l) {
+  wire::PoseTrack w;
+  const auto n = static_cast<std::size_t>(std::max(l.track_every, 1));
+  for (auto* v : {&w.x(), &w.y(), &w.vx(), &w.vy()}) v->resize(n);
+  w.informed().resize(n);
+  largest_changes(l, w);
+  largest_handovers(l, w);
+  return wire::PoseTrack::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::Iterate>(const Limits& l) {
+  wire::Iterate w;
+  w.neighbours().resize(agents_of(l));
+  for (auto* v : {&w.x(), &w.y(), &w.variance()}) v->resize(cells_of(l));
+  w.cells().resize(cells_of(l));
+  return wire::Iterate::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::LeaderCommand>(const Limits& l) {
+  wire::LeaderCommand w;
+  largest_handovers(l, w);
+  return wire::LeaderCommand::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::RoleAnnouncement>(const Limits& /*l*/) {
+  return wire::RoleAnnouncement::getCdrSerializedSize(wire::RoleAnnouncement()) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::LeaderState>(const Limits& l) {
+  wire::LeaderState w;
+  w.informed().resize(agents_of(l));
+  return wire::LeaderState::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::MeasurementReport>(const Limits& l) {
+  wire::MeasurementReport w;
+  w.cells().resize(cells_of(l));
+  w.value().resize(cells_of(l));
+  w.variance().resize(cells_of(l));
+  return wire::MeasurementReport::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::EstimateReport>(const Limits& l) {
+  wire::EstimateReport w;
+  w.cells().resize(cells_of(l));
+  w.estimate().resize(cells_of(l));
+  w.confidence().resize(cells_of(l));
+  return wire::EstimateReport::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::GlobalMap>(const Limits& l) {
+  wire::GlobalMap w;
+  w.estimate().resize(cells_of(l));
+  w.confidence().resize(cells_of(l));
+  return wire::GlobalMap::getCdrSerializedSize(w) + kHeaderBytes;
+}
+
+template <>
+std::size_t largest_sample_bytes<wire::ProcessConfig>(const Limits& /*l*/) {
+  wire::ProcessConfig w;
+  w.name(std::string(256, 'n'));
+  w.scenario(std::string(kMaxScenarioBytes, 's'));
+  return wire::ProcessConfig::getCdrSerializedSize(w) + kHeaderBytes;
 }
 
 std::uint64_t scenario_hash(const std::string& scenario_yaml) {

@@ -39,9 +39,6 @@ std::string participant_name(Role role, core::AgentId id) {
 }
 
 namespace {
-// A scenario file far larger than any real one; a longer announcement is refused.
-constexpr std::size_t kMaxScenarioBytes = 1 << 20;
-
 // Why the mailbox did not take a sample ("" if it did).
 std::string why_refused(protocol::Mailbox::Put put) {
   switch (put) {
@@ -155,14 +152,21 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
           io.topics_.at(kConsensusTopic), kNeighbourFilterExpression, {std::to_string(id)},
           kRecipientFilterClass);
       if (named == nullptr) throw std::runtime_error("could not create the consensus content filter");
+      const Convert<wire::Iterate> iterate = checked<protocol::Iterate, wire::Iterate>(
+          limits_, [this, from_agent, put](protocol::Iterate& m, const Sender& sender) {
+            if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+            peers_.progressed(m.agent, m.step, m.round);
+            return put(std::move(m));
+          });
       io.add_reader<wire::Iterate>(
-          kConsensusTopic, named,
-          checked<protocol::Iterate, wire::Iterate>(
-              limits_, [this, from_agent, put](protocol::Iterate& m, const Sender& sender) {
-                if (!from_agent(m.agent, sender)) return std::string("wrong sender");
-                peers_.progressed(m.agent, m.step, m.round);
-                return put(std::move(m));
-              }));
+          kConsensusTopic, named, [this, iterate](const wire::Iterate& w) -> Delivery {
+            const core::Step own = own_pose_step_.load(std::memory_order_acquire);
+            if (w.step() <= own) return iterate(w);
+            return {[why = "an iterate of step " + std::to_string(w.step()) +
+                           ", after this agent's latest pose (step " + std::to_string(own) +
+                           ")"](const Sender&) { return why; },
+                    -1};
+          });
       io.add_reader<wire::RoleAnnouncement>(
           kRoleTopic, io.topics_.at(kRoleTopic),
           checked<protocol::RoleAnnouncement, wire::RoleAnnouncement>(limits_, agents_own));
@@ -377,6 +381,9 @@ void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
 }
 
 void DdsBus::publish(const protocol::Pose& m) {
+  if (m.step > own_pose_step_.load(std::memory_order_relaxed)) {
+    own_pose_step_.store(m.step, std::memory_order_release);  // before it is sent (flush)
+  }
   post(kPoseTopic, m, true);
   // And, every few steps, the poses since the last track, for the monitor (see PoseTrack).
   // A track holds consecutive steps: an agent that rejoins further on starts a new one.

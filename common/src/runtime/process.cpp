@@ -40,14 +40,22 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
   c.loop.startup_seconds = dso.startup_timeout;
   c.loop.scenario_yaml = scenario::to_yaml(c.scenario);
   c.dds.scenario_hash = dds::scenario_hash(c.loop.scenario_yaml);
-  const protocol::Schedule schedule = scenario::make_schedule(c.scenario);
-  c.limits.agents = schedule.capacity;  // ids of joining agents too
-  c.limits.cells = c.scenario.make_grid().size();
-  c.limits.rounds = schedule.rounds;
-  c.limits.steps = schedule.steps;
-  c.limits.track_every = schedule.estimate_every;
-  c.limits.sense_every = schedule.sense_every;
+  c.limits = limits_of(c.scenario);
   return c;
+}
+
+dds::Limits limits_of(const scenario::Scenario& s) {
+  const protocol::Schedule schedule = scenario::make_schedule(s);
+  dds::Limits l;
+  l.agents = schedule.capacity;  // ids of joining agents too
+  l.cells = s.make_grid().size();
+  l.rounds = schedule.rounds;
+  l.steps = schedule.steps;
+  l.track_every = schedule.estimate_every;
+  l.sense_every = schedule.sense_every;
+  dds::set_physical_bounds(l, s.agents.sensing_range, s.consensus.c_v,
+                           s.consensus.design == core::WeightDesign::ratio);
+  return l;
 }
 
 const std::atomic<bool>& stop_requested() {

@@ -20,7 +20,30 @@ struct Limits {
   core::Step steps = 0;  ///< steps 0 .. steps-1
   int track_every = 1;   ///< agents send a PoseTrack every this many steps (its longest)
   int sense_every = 1;   ///< agents send a measurement every this many steps
+
+  /// What physics and the scenario allow (docs/FAULT_MODEL.md). Empty `sensing_range`: not
+  /// checked (a tool that knows no scenario).
+  std::vector<double> sensing_range;  ///< r_s of each agent id 0 .. agents-1
+  double c_v = 0.0;                   ///< the measurement model's noise constant (5)
+  /// The largest confidence W one step's consensus can give a cell: 1/V at its smallest,
+  /// max r_s^2 / c_v, under ratio consensus (Metropolis averages never exceed their largest
+  /// input); under the paper's weight designs a weight w_ii <= 1.
+  double max_step_confidence = 0.0;
+
+  /// Whether the physical bounds are checked.
+  bool physical() const { return !sensing_range.empty(); }
+  /// The variance of a reading by agent `a`, V = (d^2 + c_v) / r_s^2 with 0 <= d <= r_s, lies
+  /// in [min_variance(a), max_variance(a)].
+  double min_variance(int a) const;
+  double max_variance(int a) const;
+  /// The largest fused confidence Wbar a cell can have at `step`: a sum of one W per sensing
+  /// step up to it.
+  double max_confidence(core::Step step) const;
 };
+
+/// Fills the physical bounds of `l` (sensing_range, c_v, max_step_confidence) for agent ids
+/// 0 .. l.agents-1 from the scenario's values: agent id K has range `ranges[K % size]`.
+void set_physical_bounds(Limits& l, const std::vector<double>& ranges, double c_v, bool ratio);
 
 /// Each fills `out` (every field, so an object can be reused). The generated constructors of
 /// the wire types register every type object of the IDL again (fastddsgen -typeobject), which
@@ -83,6 +106,16 @@ std::string from_wire(const wire::MeasurementReport& w, const Limits& l,
 std::string from_wire(const wire::EstimateReport& w, const Limits& l,
                       protocol::EstimateReport& out);
 std::string from_wire(const wire::PoseTrack& w, const Limits& l, std::vector<protocol::Pose>& out);
+
+/// A scenario's text longer than this is refused (no real one comes near).
+inline constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
+/// The most bytes (CDR, with its encapsulation) a genuine sample of wire type W can take in
+/// a swarm of these limits: every sequence as long as a receiver accepts. A receiver refuses
+/// a longer payload before it deserialises it (fastddsgen's code checks no IDL bound, and
+/// allocates what a sequence's length says, up to the payload's size).
+template <class W>
+std::size_t largest_sample_bytes(const Limits& l);
 
 /// FNV-1a of a resolved scenario's text (scenario::to_yaml): what processes compare first.
 std::uint64_t scenario_hash(const std::string& scenario_yaml);

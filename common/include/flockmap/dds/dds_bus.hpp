@@ -202,6 +202,12 @@ class DdsBus final : public protocol::Bus {
   std::map<std::string, std::uint64_t> reject_reasons_logged_;
   std::vector<std::function<void()>> outbox_;
   std::vector<protocol::Pose> track_;  ///< own poses not yet sent in a track
+  /// The step of this agent's latest pose (-1: none yet). An iterate names this agent only
+  /// once its sender has this agent's pose of the iterate's step: one of a later step is
+  /// forged, and is refused on the DDS thread, before it is converted or queued (a flood of
+  /// them grew an agent without bound; refused only on the owner's thread, what queued up
+  /// for it still grew the agent by 13% in 20 s). Written by the owner, read by DDS threads.
+  std::atomic<core::Step> own_pose_step_{-1};
   std::unique_ptr<Impl> impl_;
 };
 

@@ -17,6 +17,9 @@ struct ProcessContext {
   dds::Limits limits;
 };
 
+/// What a receiver of this scenario's swarm accepts (ids, steps, sizes, physical bounds).
+dds::Limits limits_of(const scenario::Scenario& s);
+
 /// Logs of this process go to stderr, named `name` (for instance flockmap-agent-3).
 void init_logging(const std::string& name);
 

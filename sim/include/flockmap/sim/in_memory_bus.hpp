@@ -23,6 +23,20 @@ struct TopicCounts {
                 leader_state = 0, measurement = 0, estimate = 0;
 };
 
+/// Sees every sample an endpoint publishes, before it is delivered (set_tap): for tests that
+/// check what a genuine swarm sends, for instance against the bounds a receiver enforces.
+class Tap {
+ public:
+  virtual ~Tap() = default;
+  virtual void on(const protocol::Pose& /*m*/) {}
+  virtual void on(const protocol::Iterate& /*m*/) {}
+  virtual void on(const protocol::LeaderCommand& /*m*/) {}
+  virtual void on(const protocol::RoleAnnouncement& /*m*/) {}
+  virtual void on(const protocol::LeaderState& /*m*/) {}
+  virtual void on(const protocol::MeasurementReport& /*m*/) {}
+  virtual void on(const protocol::EstimateReport& /*m*/) {}
+};
+
 /// The reference transport: one process, every endpoint sees every broadcast sample at once;
 /// leader commands reach their recipient only. Its failure detector is the owner's word:
 /// set_down() marks an agent that stopped (killed or paused); every endpoint suspects it once
@@ -103,6 +117,8 @@ class InMemoryHub {
   std::size_t pump();
   std::size_t pending() const { return pending_.size(); }
   const TopicCounts& counts() const { return counts_; }
+  /// Every sample published from now on is shown to `tap` first (nullptr: none).
+  void set_tap(Tap* tap) { tap_ = tap; }
 
  private:
   class Endpoint;
@@ -144,6 +160,7 @@ class InMemoryHub {
   std::map<core::AgentId, std::unique_ptr<Endpoint>> agent_endpoints_;
   std::unique_ptr<Endpoint> leader_, monitor_;
   TopicCounts counts_;
+  Tap* tap_ = nullptr;
   std::unique_ptr<core::Rng> jitter_;
   std::vector<std::function<void()>> pending_;
 
