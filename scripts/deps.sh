@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, whatever flockmap needs to build and run that is not yet here;
-# with --tests also what only the tests need (headless Chromium for the live view test).
+# with --tests also what only the tests need (headless Chromium for the live view test) and
+# what scripts/images.sh needs to build the container images the container test runs;
+# with --containers only the latter (podman, runc, ...; docker/README.md).
 # Debian bookworm; run as root (or with sudo available). Tests themselves install nothing.
 set -euo pipefail
 
@@ -13,6 +15,13 @@ packages=(
 )
 if [[ ${1:-} == --tests ]]; then
   packages+=(chromium chromium-driver)
+fi
+# Container images and the compose swarm without a Docker engine: podman with runc (crun fails
+# on this machine's cgroups), netavark/aardvark-dns/iptables for compose networks,
+# fuse-overlayfs, mmdebstrap for the debian:bookworm base image, docker-compose (1.29, against
+# `podman system service`).
+if [[ ${1:-} == --tests || ${1:-} == --containers ]]; then
+  packages+=(podman runc netavark aardvark-dns iptables fuse-overlayfs mmdebstrap docker-compose)
 fi
 
 missing=()

@@ -74,6 +74,16 @@ flockmap_add_dds_test(dds_kill_monitor kill_monitor.sh 22)
 flockmap_add_dds_test(dds_monitor_after_agents monitor_after_agents.sh 23)
 flockmap_add_dds_test(dds_squatter squatter.sh 24 $<TARGET_FILE:chaos_publisher>)
 
+# The compose swarm (docker/compose.yaml): monitor, leader and 3 agents in containers of the
+# prebuilt image (scripts/images.sh; scripts/test.sh builds it before ctest), peers then a
+# discovery server. The script makes its own loopback-only sandbox (not through netns-run) and
+# fails if the image is missing or out of date. Root only: exits 77 (skipped) otherwise.
+add_test(NAME container_compose
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/containers/compose.sh $<TARGET_FILE_DIR:flockmap>
+                 ${PROJECT_SOURCE_DIR} 40)
+set_tests_properties(container_compose PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RESOURCE_LOCK dds
+                                                  LABELS container)
+
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
 # tests. live_view_browser checks that chromium and chromium-driver are installed (scripts/test.sh
