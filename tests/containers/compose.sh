@@ -77,6 +77,8 @@ cleanup_compose() {
   compose --profile server down --timeout 2 >>"$work/down.log" 2>&1
   kill "$service_pid" 2>/dev/null
   wait "$service_pid" 2>/dev/null
+  # podman's mounts in $work (its storage), so that the folder can go
+  grep -o " $work/[^ ]*" /proc/mounts | sort -r | xargs -r umount -l 2>/dev/null
 }
 trap 'cleanup_compose; cleanup' EXIT
 
@@ -85,6 +87,7 @@ mkdir -p "$work/scenarios"
 short_scenario "$src" 300 "$work/scenarios/s.yaml" || { echo "FAIL short scenario"; exit 1; }
 "$bin/flockmap" sim --scenario "$work/scenarios/s.yaml" --agents 3 --out "$work/sim" --quiet --no-plots
 check "flockmap sim (the reference, on the host) writes map.csv" test -s "$work/sim/map.csv"
+echo "---- ready at $((SECONDS - t_begin)) s of the test"
 
 # One compose run: run_compose NAME DOMAIN [COMPOSE_OPTION...] (FLOCKMAP_DDS from the caller)
 run_compose() {
@@ -96,53 +99,55 @@ run_compose() {
   local t0=$SECONDS
   export FLOCKMAP_SCENARIOS=$work/scenarios FLOCKMAP_SCENARIO=s.yaml FLOCKMAP_OUT=$out/out \
     FLOCKMAP_ARGS="--agents 3 --domain $dom --startup-timeout 60"
+  python3 "$src/tests/containers/watch.py" "$out/watch.json" "$dom" "$run_timeout" &
+  local watch=$!
   # (a discovery server service runs until it is stopped: started, never waited for)
   compose "$@" up -d --no-color $([[ $name == server ]] && echo discovery) "${services[@]}" \
     >"$out/up.log" 2>&1
   local rc=$?
   check "[$name] compose up started the containers" test $rc -eq 0
   ((rc == 0)) || cat "$out/up.log"
-  # Until the 5 have exited (bounded); meanwhile the processes' namespaces and mappings.
-  local -A netns ipcns shm
+  # Until the 5 have exited (bounded); meanwhile (watch.py, from before the start) the
+  # processes' namespaces and mappings, read in /proc.
   local c p n stuck=""
   while ((SECONDS - t0 < run_timeout)); do
-    n=0
-    while read -r c p; do
-      [[ $c == *discovery* ]] && continue
-      n=$((n + 1))
-      [[ $p =~ ^[0-9]+$ && $p -gt 0 ]] || continue
-      [[ $(readlink "/proc/$p/exe" 2>/dev/null) == */flockmap-* ]] || continue
-      netns[$c]=$(readlink "/proc/$p/ns/net" 2>/dev/null) || continue
-      ipcns[$c]=$(readlink "/proc/$p/ns/ipc" 2>/dev/null)
-      grep -q ' /dev/shm/' "/proc/$p/maps" 2>/dev/null && shm[$c]=1
-    done < <(podman ps --filter "label=com.docker.compose.project=$project" --format '{{.Names}} {{.Pid}}' 2>/dev/null)
+    n=$(podman ps --filter "label=com.docker.compose.project=$project" --format '{{.Names}}' 2>/dev/null |
+      grep -vc discovery)
     ((n == 0)) && break
-    sleep 0.2
+    sleep 1
   done
+  touch "$out/watch.json.stop"
+  wait "$watch"
   local secs=$((SECONDS - t0))
   compose "$@" logs --no-color >"$out/compose.log" 2>&1
-  echo "---- $name: $secs s"
+  echo "---- $name: the swarm ran $secs s (at $((SECONDS - t_begin)) s of the test)"
   ((n == 0)) || stuck=" ($n still running: stopped)"
   check "[$name] the swarm finished within $run_timeout s ($secs s)$stuck" test "$n" -eq 0
-  local bad="" id code
+  local bad="" code
+  local -A exit_of
+  while read -r c code; do exit_of[$c]=$code; done < <(podman ps -a \
+    --filter "label=com.docker.compose.project=$project" \
+    --format '{{index .Labels "com.docker.compose.service"}} {{.ExitCode}}' 2>/dev/null)
   for c in "${services[@]}"; do
-    id=$(compose "$@" ps -q "$c" 2>/dev/null)
-    code=$(podman inspect --format '{{.State.ExitCode}}' "$id" 2>/dev/null)
+    code=${exit_of[$c]:-}
     [[ $code == 0 ]] || bad+=" $c=${code:-none}"
   done
   check "[$name] the 5 containers (monitor, leader, agents 0-2) exited 0" test -z "$bad"
   [[ -z $bad ]] || { echo "     exits:$bad"; tail -n 30 "$out/compose.log"; }
-  local mine seen=0 nets ipcs shms=""
+  local mine watched
   mine=$(readlink /proc/self/ns/net)
-  nets=$(printf '%s\n' "${netns[@]}" | sort -u | grep -vx "$mine" | grep -c .)
-  ipcs=$(printf '%s\n' "${ipcns[@]}" | sort -u | grep -c .)
-  seen=${#netns[@]}
-  for c in "${!shm[@]}"; do shms+=" $c"; done
+  watched=$(python3 -c '
+import json, sys
+m = json.load(open(sys.argv[1])).values()
+print(len(m), len({p["net"] for p in m if p["net"] != sys.argv[2]}), len({p["ipc"] for p in m}),
+      "".join(" " + p["argv"] for p in m if p["shm"]) or "-")' "$out/watch.json" "$mine" 2>&1)
+  local seen nets ipcs shms
+  read -r seen nets ipcs shms <<<"$watched"
   check "[$name] every process ran in a network namespace of its own (seen $seen processes, $nets namespaces)" \
-    test "$seen" -ge 5 -a "$nets" -eq "$seen"
-  check "[$name] and an IPC namespace (/dev/shm) of its own ($ipcs)" test "$ipcs" -eq "$seen"
-  check "[$name] no process mapped shared memory (UDP only)" test -z "$shms"
-  [[ -z $shms ]] || echo "     mapped /dev/shm:$shms"
+    test "$seen" = 5 -a "$nets" = 5
+  check "[$name] and an IPC namespace (/dev/shm) of its own ($ipcs)" test "$ipcs" = 5
+  check "[$name] no process mapped shared memory (UDP only)" test "$shms" = -
+  [[ $shms == - ]] || echo "     mapped /dev/shm or failed: $watched"
   check "[$name] map.csv is byte-identical to flockmap sim's" cmp "$out/out/map.csv" "$work/sim/map.csv"
   check "[$name] trajectories.csv too" cmp "$out/out/trajectories.csv" "$work/sim/trajectories.csv"
   check "[$name] series.csv too" cmp "$out/out/series.csv" "$work/sim/series.csv"
@@ -151,6 +156,7 @@ run_compose() {
   check "[$name] metrics.json: dds_profile $name, no lost agents, drops 0" test "$got_metrics" = "$name [] 0"
   [[ $got_metrics == "$name [] 0" ]] || echo "     metrics.json: $got_metrics"
   compose "$@" down --timeout 2 >>"$work/down.log" 2>&1
+  echo "---- $name: done at $((SECONDS - t_begin)) s of the test"
 }
 
 # 1. peers: every process lists every container's address (the compose file's default).
