@@ -102,14 +102,16 @@ run_compose() {
   python3 "$src/tests/containers/watch.py" "$out/watch.json" "$dom" "$run_timeout" &
   local watch=$!
   # (a discovery server service runs until it is stopped: started, never waited for)
-  compose "$@" up -d --no-color $([[ $name == server ]] && echo discovery) "${services[@]}" \
+  local -a started=("${services[@]}")
+  [[ $name == server ]] && started=(discovery "${services[@]}")
+  compose "$@" up -d --no-color "${started[@]}" \
     >"$out/up.log" 2>&1
   local rc=$?
   check "[$name] compose up started the containers" test $rc -eq 0
   ((rc == 0)) || cat "$out/up.log"
   # Until the 5 have exited (bounded); meanwhile (watch.py, from before the start) the
   # processes' namespaces and mappings, read in /proc.
-  local c p n stuck=""
+  local c n stuck=""
   while ((SECONDS - t0 < run_timeout)); do
     n=$(podman ps --filter "label=com.docker.compose.project=$project" --format '{{.Names}}' 2>/dev/null |
       grep -vc discovery)
