@@ -2,17 +2,22 @@
 
 #include <arpa/inet.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 #include <memory>
 #include <stdexcept>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPFinder.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include <spdlog/spdlog.h>
 
 #include "flockmap.h"
 #include "flockmap/dds/convert.hpp"
@@ -82,6 +87,55 @@ eprosima::fastrtps::Duration_t seconds(double s) {
 
 }  // namespace
 
+namespace {
+
+bool is_loopback(const std::string& ipv4) { return ipv4.rfind("127.", 0) == 0; }
+
+// What Fast DDS would announce now: an IPv4 address of a running interface but loopback
+// (IPFinder lists the running interfaces only: measured, a veth without carrier is absent).
+std::string announced_address() {
+  std::vector<frtps::IPFinder::info_IP> ips;
+  if (!frtps::IPFinder::getIPs(&ips, false)) return "";
+  for (const auto& ip : ips) {
+    if (ip.type == frtps::IPFinder::IP4 && !is_loopback(ip.name)) return ip.name;
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string wait_for_network(const DdsOptions& o) {
+  std::vector<std::string> remote;
+  if (o.profile == "peers") {
+    for (const auto& p : o.peers) {
+      if (!is_loopback(p)) remote.push_back(p);
+    }
+  } else if (o.profile == "server") {
+    const std::string host = o.server.substr(0, o.server.rfind(':'));
+    if (!is_loopback(host)) remote.push_back(host);
+  }
+  if (remote.empty() || o.network_wait_seconds <= 0.0 || !announced_address().empty()) return "";
+  spdlog::info("waiting for a network interface with an IPv4 address (up, with its link) "
+               "before joining DDS domain {}: a participant created now would announce "
+               "127.0.0.1 only and reach no other host",
+               o.domain);
+  const auto start = std::chrono::steady_clock::now();
+  const auto limit = std::chrono::duration<double>(o.network_wait_seconds);
+  while (std::chrono::steady_clock::now() - start < limit) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (const std::string a = announced_address(); !a.empty()) {
+      spdlog::info("network interface up: {} (after {:.1f} s)", a,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      return "";
+    }
+  }
+  char secs[32];
+  std::snprintf(secs, sizeof secs, "%g", o.network_wait_seconds);
+  return std::string("--profile ") + o.profile + ": no network interface came up with an IPv4 " +
+         "address within " + secs + " s (--startup-timeout); only loopback is up, and " +
+         remote.front() + " cannot be reached from it";
+}
+
 std::string validate(const DdsOptions& o) {
   if (o.domain < 0 || o.domain > 232) return "--domain must be 0 to 232";
   if (o.profile == "localhost") return "";
@@ -107,6 +161,7 @@ std::string validate(const DdsOptions& o) {
 fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::string& name,
                                             fdds::DomainParticipantListener* listener) {
   if (const std::string why = validate(o); !why.empty()) throw std::runtime_error(why);
+  if (const std::string why = wait_for_network(o); !why.empty()) throw std::runtime_error(why);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
 
   fdds::DomainParticipantQos qos;

@@ -106,6 +106,7 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
     rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
   }
   d.participants = s.agents.count + 3;
+  d.network_wait_seconds = o.startup_timeout;
   // Room in each shared-memory segment for a round of every agent's iterates.
   const double bytes = 2.0 * s.agents.count * s.make_grid().size() * 32.0;
   d.shm_segment_size = static_cast<std::uint32_t>(std::min(64.0e6, std::max(2.0e6, bytes)));

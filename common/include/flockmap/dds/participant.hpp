@@ -32,7 +32,19 @@ struct DdsOptions {
   /// This process's resolved scenario (scenario_hash(), convert.hpp), announced with the protocol version
   /// in the participant's user data; 0: none (a tool).
   std::uint64_t scenario_hash = 0;
+  /// peers and server: how long to wait, before creating the participant, for a network
+  /// interface that is up with an IPv4 address (see wait_for_network); 0: do not wait.
+  double network_wait_seconds = 0.0;
 };
+
+/// peers and server profiles, when a peer or the server is not on 127.0.0.0/8: waits (at
+/// most o.network_wait_seconds) until Fast DDS sees a running interface other than loopback
+/// with an IPv4 address. Fast DDS 2.9 announces the addresses of the interfaces running when
+/// the participant is created and never looks again: a process started before its link came
+/// up (a robot at boot; a fresh veth, whose carrier shows a moment after `ip link set up`)
+/// announces 127.0.0.1 only, is discovered through its initial peers all the same, and then
+/// never receives a sample. Returns "" or why not (nothing came up in time).
+std::string wait_for_network(const DdsOptions& o);
 
 /// Checks the options (profile name, addresses, domain range); returns "" or the reason.
 std::string validate(const DdsOptions& o);
