@@ -65,6 +65,12 @@ add_test(NAME dds_two_hosts
 set_tests_properties(dds_two_hosts PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 RESOURCE_LOCK dds
                                               LABELS "dds;netns")
 flockmap_add_dds_test(dds_stop_cleanly stop_cleanly.sh 15)
+# Many test hosts: three network namespaces on a bridge (and a fourth for the discovery server),
+# made inside netns-run's namespace, started cold; the lossy one needs flockmap-link-delay
+# (tools/, built with libnetfilter-queue-dev: scripts/deps.sh --tests).
+flockmap_add_dds_test(dds_many_hosts_server many_hosts.sh 50 server)
+flockmap_add_dds_test(dds_many_hosts_lossy many_hosts.sh 52 lossy)
+set_property(TEST dds_many_hosts_server dds_many_hosts_lossy APPEND PROPERTY LABELS multihost)
 flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)
 flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
 flockmap_add_dds_test(dds_join_running join_running.sh 18)
