@@ -7,8 +7,8 @@
 # Setups (each RUNS times):
 #   pair-peers    two namespaces joined by one veth, IPv6 on (as on a fresh machine), monitor,
 #                 leader and agents 0-3 on A, agents 4-6 on B, --profile peers (issue 11's setup)
-#   late-link     the same, but B's link comes up LATE (default 5) s after the swarm started (a robot whose
-#                 network is not up yet when its processes start at boot)
+#   late-link     the same, but B's link comes up LATE (default 5) s after the swarm started
+#                 (a robot whose network is not up yet when its processes start at boot)
 #   bridge-peers  three hosts on a bridge, agents spread over all three, leader and monitor on
 #                 different hosts, --profile peers
 #   bridge-server the same with --profile server and fast-discovery-server on a fourth host,

@@ -13,7 +13,7 @@
 #                                  (10.231.NET.1 and .2; call hosts_switch first for NET)
 #   hosts_ip NAME                  its address
 #   hosts_kill_all / hosts_del_all SIGKILL what runs in the hosts / delete them
-#   hosts_swarm DIR SPEC ARGS...   start a swarm across the hosts (see below) and wait for it
+#   hosts_swarm DIR TIMEOUT SPEC ARGS...  start a swarm across the hosts (see below), wait for it
 #   hosts_neigh NAME               its neighbour cache (for the logs)
 
 hosts_names=()
