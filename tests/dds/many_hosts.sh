@@ -27,7 +27,7 @@ source "$(dirname "$0")/lib.sh"
 source "$(dirname "$0")/hosts_lib.sh"
 bin=$1 src=$2 domain=$3 mode=$4
 steps=200
-limit=150
+limit=${MANY_HOSTS_LIMIT:-150}  # (a shorter one to show a hang quickly)
 port=11811
 min_packets=300  # each way of every host's link
 trap 'hosts_del_all; cleanup' EXIT
@@ -113,14 +113,15 @@ case $mode in
     before_swarm() {
       start_server "$1"
       ip -n h3 link set eth0 down
-      # Up once h3's three processes are running (they say they wait for it), 30 s at most.
+      # Up 2 s after h3's three processes are running (10 s at most): before the fix they had
+      # created their participants by then, with loopback only.
       (
-        for _ in $(seq 300); do
-          [[ $(cat "$1"/logs/agent{2,5,6}.log 2>/dev/null | grep -c "waiting for a network interface") -eq 3 ]] && break
+        for _ in $(seq 100); do
+          [[ $(ip netns pids h3 2>/dev/null | xargs -r -I{} readlink /proc/{}/exe | grep -c flockmap-agent) -ge 3 ]] && break
           sleep 0.1
         done
-        sleep 1
-        ip -n h3 link set eth0 up
+        sleep 2
+        ip -n h3 link set eth0 up 2>/dev/null
       ) &
     }
     run server-late map --profile server --server 10.231.50.4:$port --domain $((domain + 1)) \
