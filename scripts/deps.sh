@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, whatever flockmap needs to build and run that is not yet here;
-# with --tests also what only the tests need (headless Chromium for the live view test) and
-# what scripts/images.sh needs to build the container images the container test runs;
-# with --containers only the latter (podman, runc, ...; docker/README.md).
+# with --tests also what only the tests need (headless Chromium for the live view test;
+# nftables, iptables and libnetfilter-queue for scripts/link-emu, the lossy-link tests'
+# emulator) and what scripts/images.sh needs to build the container images the container test
+# runs; with --containers only the latter (podman, runc, ...; docker/README.md).
 # Debian bookworm; run as root (or with sudo available). Tests themselves install nothing.
 set -euo pipefail
 
@@ -14,7 +15,7 @@ packages=(
   iproute2 util-linux procps python3
 )
 if [[ ${1:-} == --tests ]]; then
-  packages+=(chromium chromium-driver)
+  packages+=(chromium chromium-driver nftables iptables libnetfilter-queue-dev)
 fi
 # Container images and the compose swarm without a Docker engine: podman with runc (crun fails
 # on this machine's cgroups), netavark/aardvark-dns/iptables for compose networks,
