@@ -38,7 +38,9 @@
 #include "flockmap/dds/participant.hpp"
 #include "flockmap/dds/topics.hpp"
 #include "flockmapPubSubTypes.h"
+#if FLOCKMAP_TYPE_OBJECTS
 #include "flockmapTypeObject.h"
+#endif
 
 namespace fdds = eprosima::fastdds::dds;
 namespace fdd = flockmap::dds;
@@ -50,7 +52,9 @@ namespace {
 class Peer {
  public:
   explicit Peer(const fdd::DdsOptions& o) {
+#if FLOCKMAP_TYPE_OBJECTS
     registerflockmapTypes();
+#endif
     participant_ = fdd::create_participant(o, "flockmap-race-peer", nullptr);
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (publisher_ == nullptr) throw std::runtime_error("no publisher");
@@ -72,7 +76,7 @@ class Peer {
  private:
   fdds::DataWriter* writer(const char* topic, fdds::TopicDataType* type) {
     fdds::TypeSupport t(type);
-    t->auto_fill_type_object(true);
+    t->auto_fill_type_object(FLOCKMAP_TYPE_OBJECTS != 0);  // as the bus does
     t.register_type(participant_);
     fdds::Topic* tp = participant_->create_topic(topic, t.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;

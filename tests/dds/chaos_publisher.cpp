@@ -24,7 +24,9 @@
 #include "flockmap/dds/participant.hpp"
 #include "flockmap/dds/topics.hpp"
 #include "flockmapPubSubTypes.h"
+#if FLOCKMAP_TYPE_OBJECTS
 #include "flockmapTypeObject.h"
+#endif
 
 using namespace eprosima::fastdds::dds;
 namespace wire = flockmap::wire;
@@ -53,7 +55,9 @@ int main(int argc, char** argv) {
   const int agents = std::atoi(argv[3]);
   const int cells = std::atoi(argv[4]);
   o.participants = agents + 4;
+#if FLOCKMAP_TYPE_OBJECTS
   registerflockmapTypes();
+#endif
   if (argc == 6) {
     DomainParticipant* squatter = flockmap::dds::create_participant(o, argv[5], nullptr);
     if (squatter == nullptr) return 1;
@@ -73,7 +77,7 @@ int main(int argc, char** argv) {
   std::map<std::string, DataWriter*> w;
   auto make = [&](const char* name, TopicDataType* t) {
     TypeSupport type(t);
-    type->auto_fill_type_object(true);
+    type->auto_fill_type_object(FLOCKMAP_TYPE_OBJECTS != 0);  // as the bus does
     type.register_type(p);
     Topic* topic = p->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
     w[name] = pub->create_datawriter(topic, q);

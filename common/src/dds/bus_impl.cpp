@@ -11,7 +11,9 @@
 
 #include "flockmap/dds/participant.hpp"
 #include "flockmapPubSubTypes.h"
+#if FLOCKMAP_TYPE_OBJECTS
 #include "flockmapTypeObject.h"
+#endif
 #include "recipient_filter.hpp"
 
 namespace flockmap::dds {
@@ -115,7 +117,9 @@ const char* describe_status(frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS s)
 
 DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
     : bus_(bus), participant_listener_(*this) {
-  registerflockmapTypes();  // type objects, announced in discovery for tools
+#if FLOCKMAP_TYPE_OBJECTS
+  registerflockmapTypes();  // type objects, announced in discovery for eProsima's tools
+#endif
   own_name_ = participant_name(bus.role_, bus.id_);
   participant_ = create_participant(options, own_name_, &participant_listener_);
   own_prefix_ = participant_->guid().guidPrefix;
@@ -149,8 +153,11 @@ DdsBus::Impl::~Impl() {
 template <class PubSub>
 fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
   fdds::TypeSupport type(new KeyLocked<PubSub>());
-  type->auto_fill_type_object(true);
-  type->auto_fill_type_information(true);
+  // Type objects and type information only when built for eProsima's tools (idl/CMakeLists.txt,
+  // FLOCKMAP_TYPE_OBJECTS): other vendors refuse Fast DDS 2.9's TYPE_INFORMATION and would
+  // never match our endpoints. Endpoints then match by type name.
+  type->auto_fill_type_object(FLOCKMAP_TYPE_OBJECTS != 0);
+  type->auto_fill_type_information(FLOCKMAP_TYPE_OBJECTS != 0);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("could not register the DDS type of " + name);
   }

@@ -22,9 +22,10 @@ struct Limits {
   int sense_every = 1;   ///< agents send a measurement every this many steps
 };
 
-/// Each fills `out` (every field, so an object can be reused). The generated constructors of
-/// the wire types register every type object of the IDL again (fastddsgen -typeobject), which
-/// costs tens of microseconds; senders and receivers therefore keep one object per type.
+/// Each fills `out` (every field, so an object can be reused). Built with type objects
+/// (FLOCKMAP_TYPE_OBJECTS, idl/CMakeLists.txt), the generated constructors of the wire types
+/// register every type object of the IDL again, which costs tens of microseconds; senders and
+/// receivers therefore keep one object per type.
 void to_wire(const protocol::Pose& m, wire::Pose& out);
 void to_wire(const protocol::Iterate& m, wire::Iterate& out);
 void to_wire(const protocol::LeaderCommand& m, wire::LeaderCommand& out);
