@@ -59,6 +59,7 @@ add_subdirectory(monitor)
 add_subdirectory(sim)
 add_subdirectory(plot)
 add_subdirectory(app)
+add_subdirectory(tools)
 
 if(FLOCKMAP_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs, with apt-get, whatever flockmap needs to build and run that is not yet here;
-# with --tests also what only the tests need (headless Chromium for the live view test).
+# with --tests also what only the tests need (headless Chromium for the live view test;
+# Eclipse Cyclone DDS, whose idlc and libddsc build the C example tool the interop test runs).
 # Debian bookworm; run as root (or with sudo available). Tests themselves install nothing.
 set -euo pipefail
 
@@ -12,7 +13,7 @@ packages=(
   iproute2 util-linux procps python3
 )
 if [[ ${1:-} == --tests ]]; then
-  packages+=(chromium chromium-driver)
+  packages+=(chromium chromium-driver cyclonedds-dev cyclonedds-tools)
 fi
 
 missing=()

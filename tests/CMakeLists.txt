@@ -74,6 +74,19 @@ flockmap_add_dds_test(dds_kill_monitor kill_monitor.sh 22)
 flockmap_add_dds_test(dds_monitor_after_agents monitor_after_agents.sh 23)
 flockmap_add_dds_test(dds_squatter squatter.sh 24 $<TARGET_FILE:chaos_publisher>)
 
+# Another vendor's DDS reads the map: the C example tool on Eclipse Cyclone DDS
+# (tools/cyclone_map_reader), before and after the monitor, against map.csv. scripts/test.sh
+# installs Cyclone DDS (scripts/deps.sh --tests); without it the tool is not built and this
+# test fails, saying so.
+flockmap_add_test(test_shortest tools/test_shortest.cpp flockmap_shortest fmt::fmt)
+if(FLOCKMAP_CYCLONE_READER_BUILT)
+  set(FLOCKMAP_CYCLONE_READER $<TARGET_FILE:flockmap-cyclone-map-reader>)
+else()
+  set(FLOCKMAP_CYCLONE_READER ${CMAKE_BINARY_DIR}/bin/flockmap-cyclone-map-reader)
+endif()
+flockmap_add_dds_test(dds_cyclone_reader cyclone_reader.sh 60 ${FLOCKMAP_CYCLONE_READER})
+set_property(TEST dds_cyclone_reader APPEND PROPERTY LABELS interop)
+
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
 # tests. live_view_browser checks that chromium and chromium-driver are installed (scripts/test.sh
