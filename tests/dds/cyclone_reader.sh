@@ -3,8 +3,10 @@
 # from idl/flockmap.idl by idlc alone, configured as the README says) beside a swarm. One
 # reader starts before the monitor, one after it has published maps; both receive the final map
 # (step = steps - 1) and write the same text for every number as the monitor's map.csv. While
-# the swarm is frozen (SIGSTOP: the monitor publishes nothing new), a third reader started then
-# gets the monitor's latest map at once: transient-local, not a sample that came later.
+# the swarm is held (its leader stopped, so the monitor publishes nothing new), a third reader
+# started then gets the monitor's latest map at once: transient-local, not a sample that came
+# later. (Only the leader is stopped: stopping all 8 processes of the swarm one after the
+# other for 12 s left the run stuck for good.)
 # usage (inside scripts/netns-run): cyclone_reader.sh BIN_DIR SOURCE_DIR DOMAIN READER
 source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3 reader=$4
@@ -13,6 +15,13 @@ if [[ ! -x $reader ]]; then
        "cyclonedds-tools (scripts/deps.sh --tests) and configure again"
   exit 1
 fi
+# Bad arguments: exit 2, naming the option, before any DDS.
+"$reader" --domain 300 >/dev/null 2>"$work/bad.err"
+check "--domain 300 is refused (exit 2), naming --domain" \
+  test $? -eq 2 -a -n "$(grep -- "--domain must be" "$work/bad.err")"
+"$reader" --timeout >/dev/null 2>"$work/bad.err"
+check "--timeout without a value is refused (exit 2)" \
+  test $? -eq 2 -a -n "$(grep -- "missing value after '--timeout'" "$work/bad.err")"
 steps=300
 short_scenario "$src" $steps "$work/s.yaml" || exit 1
 # The README's configuration (loopback only, unicast, ParticipantIndex none).
@@ -28,12 +37,13 @@ run=$!
 cleanup_pids+=($run)
 check "the monitor has published maps (past step 60)" wait_for_steps "$work/run" 60
 
-# Freeze every agent and the leader (not the monitor). The monitor goes on with the tracks it
-# has, then publishes nothing new: once its checkpoint (written just before each map it
-# publishes) has stayed the same for 1.5 s, that step's map is its latest.
-swarm=$(pgrep -f "flockmap-(agent|leader) .*$work/run/" | tr '\n' ' ')
-check "the swarm's 8 processes are running" test "$(wc -w <<<"$swarm")" -eq 8
-kill -STOP $swarm
+# Freeze the leader (SIGSTOP): the informed agents wait for its commands and the others for
+# them, and the monitor for its states, so once the monitor has used what it has, it publishes
+# nothing new. When its checkpoint (written just before each map it publishes) has stayed the
+# same for 1.5 s, that step's map is its latest.
+leader=$(pgrep -f "flockmap-leader .*$work/run/")
+check "the leader is running (pid $leader)" test -n "$leader"
+kill -STOP $leader
 checkpoint_step() { json "$work/run/checkpoint.json" "m['step']" 2>/dev/null; }
 last=$(checkpoint_step) same=0
 for _ in $(seq 1 80); do
@@ -45,7 +55,7 @@ done
 check "the monitor's latest map is of step $last, since 1.5 s" test "$same" -ge 6
 "$reader" --domain "$domain" --timeout 10 --any --out "$work/frozen.csv" 2>"$work/frozen.err"
 frozen_rc=$?
-kill -CONT $swarm
+kill -CONT $leader
 cat "$work/frozen.err"
 check "a reader started then gets that map (transient-local)" test $frozen_rc -eq 0
 check "of step $last" grep -q "map of step $last (steps $steps)" "$work/frozen.err"
@@ -72,9 +82,11 @@ check "both maps are of the last step, on the paper grid" \
 # The same text as map.csv, number for number: its x, y, estimate and confidence columns.
 cut -d, -f1,2,4,5 "$work/run/map.csv" >"$work/expected.csv"
 check "map.csv has 23 x 21 cells" test "$(wc -l <"$work/expected.csv")" -eq $((23 * 21 + 1))
-check "with known cells and unknown ones" \
-  test "$(grep -c ',nan,nan$' "$work/expected.csv")" -gt 0 -a \
-       "$(grep -vc ',nan,nan$' "$work/expected.csv")" -gt 100
+unknown=$(grep -c ',nan,nan$' "$work/expected.csv")
+known=$((23 * 21 - unknown))
+check "with known cells ($known) and unknown ones" test "$unknown" -gt 0 -a "$known" -gt 0
+check "both readers counted $known known cells" \
+  test "$(grep -c " $known known" "$work/early.err" "$work/late.err" | grep -c ':1$')" -eq 2
 check "the early reader's CSV equals map.csv's columns byte for byte" \
   cmp "$work/expected.csv" "$work/early.csv"
 check "the late reader's CSV equals map.csv's columns byte for byte" \

@@ -170,8 +170,8 @@ int main(int argc, char** argv) {
       break;
     }
     if (woke == 0) {
-      fprintf(stderr, "%s: no %s map on %s within %g s (%ld maps received, %ld refused)\n",
-              kTool, any ? "" : "final", kTopic, timeout, received, refused);
+      fprintf(stderr, "%s: no %smap on %s within %g s (%ld maps received, %ld refused)\n",
+              kTool, any ? "" : "final ", kTopic, timeout, received, refused);
       break;
     }
     void* samples[4] = {NULL};
@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
               kTool, m->step, m->steps, m->nx, m->ny, known, m->coverage);
       rc = 0;
     }
-    dds_return_loan(reader, samples, n);
+    if (n > 0) dds_return_loan(reader, samples, n);
   }
   dds_delete(participant);
   return rc;
