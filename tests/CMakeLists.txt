@@ -84,8 +84,9 @@ if(FLOCKMAP_CYCLONE_READER_BUILT)
 else()
   set(FLOCKMAP_CYCLONE_READER ${CMAKE_BINARY_DIR}/bin/flockmap-cyclone-map-reader)
 endif()
-flockmap_add_dds_test(dds_cyclone_reader cyclone_reader.sh 60 ${FLOCKMAP_CYCLONE_READER})
-set_property(TEST dds_cyclone_reader APPEND PROPERTY LABELS interop)
+flockmap_add_dds_test(dds_cyclone_reader cyclone_reader.sh 60 ${FLOCKMAP_CYCLONE_READER} final)
+flockmap_add_dds_test(dds_cyclone_held cyclone_reader.sh 61 ${FLOCKMAP_CYCLONE_READER} held)
+set_property(TEST dds_cyclone_reader dds_cyclone_held APPEND PROPERTY LABELS interop)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
