@@ -94,6 +94,20 @@ add_test(NAME container_compose
 set_tests_properties(container_compose PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RESOURCE_LOCK dds
                                                   LABELS container)
 
+# Another vendor's DDS reads the map: the C example tool on Eclipse Cyclone DDS
+# (tools/cyclone_map_reader), before and after the monitor, against map.csv. scripts/test.sh
+# installs Cyclone DDS (scripts/deps.sh --tests); without it the tool is not built and this
+# test fails, saying so.
+flockmap_add_test(test_shortest tools/test_shortest.cpp flockmap_shortest fmt::fmt)
+if(FLOCKMAP_CYCLONE_READER_BUILT)
+  set(FLOCKMAP_CYCLONE_READER $<TARGET_FILE:flockmap-cyclone-map-reader>)
+else()
+  set(FLOCKMAP_CYCLONE_READER ${CMAKE_BINARY_DIR}/bin/flockmap-cyclone-map-reader)
+endif()
+flockmap_add_dds_test(dds_cyclone_reader cyclone_reader.sh 60 ${FLOCKMAP_CYCLONE_READER} final)
+flockmap_add_dds_test(dds_cyclone_held cyclone_reader.sh 61 ${FLOCKMAP_CYCLONE_READER} held)
+set_property(TEST dds_cyclone_reader dds_cyclone_held APPEND PROPERTY LABELS interop)
+
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
 # tests. live_view_browser checks that chromium and chromium-driver are installed (scripts/test.sh

@@ -45,9 +45,10 @@ struct Limits {
 /// 0 .. l.agents-1 from the scenario's values: agent id K has range `ranges[K % size]`.
 void set_physical_bounds(Limits& l, const std::vector<double>& ranges, double c_v, bool ratio);
 
-/// Each fills `out` (every field, so an object can be reused). The generated constructors of
-/// the wire types register every type object of the IDL again (fastddsgen -typeobject), which
-/// costs tens of microseconds; senders and receivers therefore keep one object per type.
+/// Each fills `out` (every field, so an object can be reused). Built with type objects
+/// (FLOCKMAP_TYPE_OBJECTS, idl/CMakeLists.txt), the generated constructors of the wire types
+/// register every type object of the IDL again, which costs tens of microseconds; senders and
+/// receivers therefore keep one object per type.
 void to_wire(const protocol::Pose& m, wire::Pose& out);
 void to_wire(const protocol::Iterate& m, wire::Iterate& out);
 void to_wire(const protocol::LeaderCommand& m, wire::LeaderCommand& out);
