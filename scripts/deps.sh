@@ -10,6 +10,7 @@ packages=(
   catch2 libcairo2-dev
   libfastrtps-dev fastddsgen fastdds-tools
   iproute2 util-linux procps python3
+  openssl libssl-dev  # --secure: scripts/make-certs.sh, and the certificate checks (secure_files.cpp)
 )
 if [[ ${1:-} == --tests ]]; then
   packages+=(chromium chromium-driver)
