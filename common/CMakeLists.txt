@@ -54,9 +54,11 @@ add_library(flockmap_dds
   src/dds/participant.cpp
   src/dds/peers.cpp
   src/dds/recipient_filter.cpp
+  src/dds/secure_files.cpp
 )
 target_include_directories(flockmap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(flockmap_dds PUBLIC flockmap::protocol flockmap::scenario flockmap::wire fastrtps spdlog::spdlog PRIVATE flockmap::warnings)
+find_package(OpenSSL REQUIRED)  # the certificate checks of --secure (secure_files.cpp)
+target_link_libraries(flockmap_dds PUBLIC flockmap::protocol flockmap::scenario flockmap::wire fastrtps spdlog::spdlog PRIVATE OpenSSL::Crypto flockmap::warnings)
 add_library(flockmap::dds ALIAS flockmap_dds)
 
 # What the three swarm processes and the `flockmap` command share, below them all: command-line

@@ -37,6 +37,8 @@ add_executable(map_subscriber dds/map_subscriber.cpp)
 target_link_libraries(map_subscriber PRIVATE flockmap::wire)
 add_executable(chaos_publisher dds/chaos_publisher.cpp)
 target_link_libraries(chaos_publisher PRIVATE flockmap::dds flockmap::wire)
+add_executable(secure_writer dds/secure_writer.cpp)
+target_link_libraries(secure_writer PRIVATE flockmap::dds flockmap::wire)
 set(FLOCKMAP_NETNS ${PROJECT_SOURCE_DIR}/scripts/netns-run)
 if(FLOCKMAP_SANITIZE STREQUAL "thread")
   # Under ThreadSanitizer a report in any process of a test fails it (tsan/run.sh).
@@ -73,6 +75,14 @@ flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
 flockmap_add_dds_test(dds_kill_monitor kill_monitor.sh 22)
 flockmap_add_dds_test(dds_monitor_after_agents monitor_after_agents.sh 23)
 flockmap_add_dds_test(dds_squatter squatter.sh 24 $<TARGET_FILE:chaos_publisher>)
+
+# DDS Security (docs/SECURITY.md): a secure run against the plain one and impostors, what
+# each certificate may do, a tool with and without one, /dev/shm searched for the map;
+# certificates that are expired or wrong.
+flockmap_add_dds_test(dds_secure_run secure_run.sh 70 $<TARGET_FILE:chaos_publisher>
+                      $<TARGET_FILE:map_subscriber> $<TARGET_FILE:secure_writer>)
+flockmap_add_dds_test(dds_secure_certs secure_certs.sh 71)
+set_tests_properties(dds_secure_run dds_secure_certs PROPERTIES LABELS "dds;secure")
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS

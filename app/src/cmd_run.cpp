@@ -224,10 +224,36 @@ bool parse_progress(const std::string& line, Progress& p) {
                      &p.step, &p.total, &p.coverage, &p.rmse, &p.members) == 5;
 }
 
-int run_swarm(const RunOptions& o) {
+// --secure auto: a throwaway certificate set for this run's `agents` ids, made by
+// scripts/make-certs.sh into DIR (mode 0700, keys 0600). Throws with the script's reason.
+void make_throwaway_certificates(const fs::path& dir, int agents, bool quiet) {
+  const char* env = std::getenv("FLOCKMAP_MAKE_CERTS");
+  const std::string script = env != nullptr && *env != 0 ? env : FLOCKMAP_MAKE_CERTS;
+  if (!fs::is_regular_file(script)) {
+    throw std::runtime_error("--secure auto needs " + script +
+                             " (scripts/make-certs.sh; FLOCKMAP_MAKE_CERTS names another)");
+  }
+  if (!quiet) std::cerr << "flockmap run: making a throwaway certificate set in " << dir.string() << "\n";
+  const std::string command = "bash '" + script + "' '" + dir.string() + "' " +
+                              std::to_string(agents) + " >'" + dir.string() + ".log' 2>&1";
+  const int status = std::system(command.c_str());
+  if (status != 0) {
+    throw std::runtime_error("--secure auto: " + script + " failed; its output is in " +
+                             dir.string() + ".log");
+  }
+}
+
+int run_swarm(const RunOptions& given) {
+  RunOptions o = given;
   const scenario::Scenario s = resolve_scenario(o.scenario);
+  const bool auto_secure = o.dds.secure == "auto";
+  if (auto_secure) o.dds.secure.clear();
   const dds::DdsOptions dds_options = to_dds_options(o.dds, s);  // validates the DDS options
   (void)dds_options;
+  if (o.dds.secure.empty() && !auto_secure && !o.quiet) {
+    std::cerr << "flockmap run: without --secure anyone on DDS domain " << o.dds.domain
+              << " can speak for any process (--secure auto: certificates for this run)\n";
+  }
   if (!o.http.empty()) {
     try {
       monitor::parse_http_endpoint(o.http);
@@ -239,6 +265,14 @@ int run_swarm(const RunOptions& o) {
   const fs::path out = prepare_out_dir(o.out, s, "run");
   const fs::path logs = out / "logs";
   fs::create_directories(logs);
+  if (auto_secure) {
+    // Into the run's folder: the set is this run's, and goes with it.
+    const fs::path certs = fs::absolute(out / "secure");
+    std::error_code ec;
+    fs::remove_all(certs, ec);
+    make_throwaway_certificates(certs, std::max(s.agents.count, s.agents.capacity), o.quiet);
+    o.dds.secure = certs.string();
+  }
   // The children read the resolved scenario from a file of their own (the monitor rewrites
   // OUT/scenario.yaml while they start).
   const fs::path scenario_file = logs / "run-scenario.yaml";

@@ -1,9 +1,10 @@
 // A hostile peer: publishes malformed samples (and well-formed ones that claim to be someone
 // else) on every flockmap topic for a while. The swarm must count and ignore all of it.
 //
-// usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS [NAME]
+// usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS [NAME [chaos]]
 // With NAME (for instance flockmap-agent-0) it is instead a squatter: a participant that takes
-// that name and sends nothing, for SECONDS.
+// that name and sends nothing, for SECONDS. With NAME and `chaos`, the hostile peer under that
+// name: an impostor of a role (it has no certificate: a secure swarm never hears it).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -43,8 +44,8 @@ wire::Vec2 vec(double x, double y) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 5 && argc != 6) {
-    std::fprintf(stderr, "usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS [NAME]\n");
+  if (argc < 5 || argc > 7 || (argc == 7 && std::string(argv[6]) != "chaos")) {
+    std::fprintf(stderr, "usage: chaos_publisher DOMAIN SECONDS AGENTS CELLS [NAME [chaos]]\n");
     return 2;
   }
   flockmap::dds::DdsOptions o;
@@ -61,7 +62,8 @@ int main(int argc, char** argv) {
     DomainParticipantFactory::get_instance()->delete_participant(squatter);
     return 0;
   }
-  DomainParticipant* p = flockmap::dds::create_participant(o, "flockmap-chaos", nullptr);
+  DomainParticipant* p =
+      flockmap::dds::create_participant(o, argc == 7 ? argv[5] : "flockmap-chaos", nullptr);
   Publisher* pub = p->create_publisher(PUBLISHER_QOS_DEFAULT);
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;

@@ -2,7 +2,10 @@
 // README documents for flockmap/map (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1), with its own
 // localhost-only participant set-up (none of flockmap's DDS code).
 //
-// usage: map_subscriber DOMAIN TIMEOUT_SECONDS MIN_STEP
+// usage: map_subscriber DOMAIN TIMEOUT_SECONDS MIN_STEP [SECURE_DIR]
+// With SECURE_DIR (a set of scripts/make-certs.sh) it joins a secure swarm as the tool it has
+// a certificate for (flockmap-tool): the DDS Security properties a tool sets, and a
+// subscriber in every partition (a secure swarm's writers are in their process's partition).
 // Prints "map step=S steps=T nx=X ny=Y known=K coverage=C" for the first map whose step is at
 // least MIN_STEP and exits 0; exits 1 if none came within the timeout, 2 on bad arguments.
 #include <chrono>
@@ -11,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <string>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
@@ -22,6 +26,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include "flockmapPubSubTypes.h"
@@ -63,8 +68,8 @@ Locator_t local(uint32_t port) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: map_subscriber DOMAIN TIMEOUT_SECONDS MIN_STEP\n");
+  if (argc != 4 && argc != 5) {
+    std::fprintf(stderr, "usage: map_subscriber DOMAIN TIMEOUT_SECONDS MIN_STEP [SECURE_DIR]\n");
     return 2;
   }
   const int domain = std::atoi(argv[1]);
@@ -75,8 +80,27 @@ int main(int argc, char** argv) {
   DomainParticipantQos pq;
   pq.name("map-subscriber-test-tool");
   pq.transport().use_builtin_transports = false;
-  pq.transport().user_transports.push_back(
-      std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  const std::string secure = argc == 5 ? argv[4] : "";
+  if (secure.empty()) {
+    pq.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  } else {
+    const std::string dir = "file://" + secure + "/";
+    auto& props = pq.properties().properties();
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", dir + "identity_ca.pem");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate",
+                       dir + "flockmap-tool.cert.pem");
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", dir + "flockmap-tool.key.pem");
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                       dir + "permissions_ca.pem");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance",
+                       dir + "governance.p7s");
+    props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions",
+                       dir + "flockmap-tool.permissions.p7s");
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
   auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
   udp->maxInitialPeersRange = 64;
@@ -84,11 +108,16 @@ int main(int argc, char** argv) {
   pq.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(local(0));
   pq.wire_protocol().builtin.initialPeersList.push_back(local(0));
   DomainParticipant* p = DomainParticipantFactory::get_instance()->create_participant(domain, pq);
-  if (p == nullptr) return 1;
+  if (p == nullptr) {
+    std::fprintf(stderr, "map_subscriber: could not create the participant\n");
+    return 1;
+  }
   TypeSupport type(new flockmap::wire::GlobalMapPubSubType());
   type.register_type(p);
   Topic* topic = p->create_topic("flockmap/map", type.get_type_name(), TOPIC_QOS_DEFAULT);
-  Subscriber* sub = p->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
+  if (!secure.empty()) sq.partition().push_back("*");
+  Subscriber* sub = p->create_subscriber(sq);
   DataReaderQos rq = DATAREADER_QOS_DEFAULT;
   rq.reliability().kind = RELIABLE_RELIABILITY_QOS;
   rq.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;

@@ -7,6 +7,9 @@
 #include <thread>
 
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/rtps/builtin/data/WriterProxyData.h>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "flockmap/dds/participant.hpp"
@@ -27,6 +30,19 @@ core::AgentId agent_of(const std::string& name) {
     return -1;
   }
   return static_cast<core::AgentId>(std::stol(digits));
+}
+
+Sender sender_of_partitions(const std::vector<std::string>& partitions) {
+  Sender found;
+  int roles = 0;
+  for (const std::string& p : partitions) {
+    const core::AgentId agent = agent_of(p);
+    if (agent >= 0 || p == "flockmap-leader" || p == "flockmap-monitor") {
+      found = Sender{p, agent};
+      ++roles;
+    }
+  }
+  return roles == 1 ? found : Sender{};
 }
 
 fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
@@ -117,12 +133,30 @@ DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
     : bus_(bus), participant_listener_(*this) {
   registerflockmapTypes();  // type objects, announced in discovery for tools
   own_name_ = participant_name(bus.role_, bus.id_);
+  secure_ = !options.secure.empty();
+  if (!secure_) {
+    spdlog::warn("without --secure anyone on DDS domain {} can speak for anyone: a participant "
+                 "name proves nothing (README, \"Secure swarm\")",
+                 options.domain);
+  }
   participant_ = create_participant(options, own_name_, &participant_listener_);
+  if (secure_) {
+    spdlog::info("DDS Security on (certificates in {}): this process speaks as {} only",
+                 options.secure, own_name_);
+  }
   own_prefix_ = participant_->guid().guidPrefix;
   names_.bind_self(own_name_, own_prefix_);
   register_recipient_filter(participant_);  // the agents' readers and the leader's writer
-  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  fdds::PublisherQos pub_qos = fdds::PUBLISHER_QOS_DEFAULT;
+  fdds::SubscriberQos sub_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (secure_) {
+    // What access control enforces (docs/SECURITY.md): the certificate of NAME may write only
+    // in partition NAME, so a reader knows whom a writer speaks for from its partition.
+    pub_qos.partition().push_back(own_name_.c_str());
+    sub_qos.partition().push_back("*");
+  }
+  publisher_ = participant_->create_publisher(pub_qos);
+  subscriber_ = participant_->create_subscriber(sub_qos);
   if (publisher_ == nullptr || subscriber_ == nullptr) {
     throw std::runtime_error("could not create the DDS publisher or subscriber");
   }
@@ -214,6 +248,17 @@ void DdsBus::Impl::renew_endpoints() {
     if (all) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+}
+
+void DdsBus::Impl::writer_discovered(const frtps::WriterDiscoveryInfo& info) {
+  using S = frtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+  const frtps::GUID_t& guid = info.info.guid();
+  std::lock_guard<std::mutex> held(writers_mutex_);
+  if (info.status == S::REMOVED_WRITER) {
+    writer_identity_.erase(guid);
+    return;
+  }
+  writer_identity_[guid] = detail::sender_of_partitions(info.info.m_qos.m_partition.names());
 }
 
 void DdsBus::Impl::on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,

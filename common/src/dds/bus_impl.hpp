@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -40,6 +42,12 @@ namespace frtps = eprosima::fastrtps::rtps;
 namespace detail {
 // The agent id in a participant name "flockmap-agent-K", or -1.
 core::AgentId agent_of(const std::string& name);
+
+/// Under --secure, whom a writer speaks for: the one partition of its publisher that is a
+/// role's name (flockmap-agent-K, flockmap-leader, flockmap-monitor), which access control
+/// grants only to the certificate of that name (docs/SECURITY.md). Other partitions (tiles,
+/// say) are passed over. None, or two role names: nobody (name "", agent -1).
+Sender sender_of_partitions(const std::vector<std::string>& partitions);
 
 // With max_blocking_time 1 s: about as long as a dead reader's lease (DdsOptions).
 inline constexpr int kWriteAttempts = 30;
@@ -140,9 +148,20 @@ class DdsBus::Impl {
       fdds::SampleInfo info;
       while (reader->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
-        const auto prefix = info.sample_identity.writer_guid().guidPrefix;
+        const frtps::GUID_t& writer = info.sample_identity.writer_guid();
+        const auto prefix = writer.guidPrefix;
         if (prefix == impl_.own_prefix_) continue;  // already in the mailbox (see post())
         Delivery d = convert_(w);
+        if (impl_.secure_) {
+          // The sender is whom the writer's partition says, as discovery announced it: Fast
+          // DDS 2.9 notifies a writer's discovery before it pairs the writer with our readers
+          // (PDP::addWriterProxyData), so it is known by the time its first sample comes.
+          impl_.bus_.enqueue(
+              [&impl = impl_, topic = &topic_, sender = impl_.writer_identity(writer),
+               apply = std::move(d.apply)] { impl.deliver_from(*topic, sender, apply); },
+              d.agent);
+          continue;
+        }
         impl_.bus_.enqueue(
             [&impl = impl_, topic = &topic_, prefix, apply = std::move(d.apply)] {
               impl.deliver(*topic, prefix, apply);
@@ -177,7 +196,9 @@ class DdsBus::Impl {
 
   // On the owner's thread: a sample from the participant of `prefix`.
   void deliver(const std::string& topic, const frtps::GuidPrefix_t& prefix, const Apply& apply) {
-    const Sender& sender = sender_of(prefix);
+    deliver_from(topic, sender_of(prefix), apply);
+  }
+  void deliver_from(const std::string& topic, const Sender& sender, const Apply& apply) {
     ++bus_.counters_.at(topic).received;
     std::string why;
     try {
@@ -214,9 +235,31 @@ class DdsBus::Impl {
       }
     }
 
+    // Under --secure: whom each remote writer speaks for (writer_identity()).
+    void on_publisher_discovery(fdds::DomainParticipant* /*p*/,
+                                frtps::WriterDiscoveryInfo&& info) override {
+      if (!impl_.secure_) return;
+      try {
+        impl_.writer_discovered(info);
+      } catch (const std::exception& e) {
+        impl_.listener_failed("", e.what());
+      } catch (...) {
+        impl_.listener_failed("", "an unknown exception");
+      }
+    }
+
    private:
     Impl& impl_;
   };
+
+  // Under --secure, from a discovery thread: a remote writer discovered, changed or gone.
+  void writer_discovered(const frtps::WriterDiscoveryInfo& info);
+  // Under --secure, from a listener thread: whom `writer` speaks for (nobody if unknown).
+  Sender writer_identity(const frtps::GUID_t& writer) const {
+    std::lock_guard<std::mutex> held(writers_mutex_);
+    const auto it = writer_identity_.find(writer);
+    return it == writer_identity_.end() ? Sender{} : it->second;
+  }
 
   // On the owner's thread: a participant discovered, or gone.
   void on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
@@ -260,6 +303,11 @@ class DdsBus::Impl {
   std::set<std::string> other_versions_;  ///< participants refused for their protocol version
   std::string own_name_;
   frtps::GuidPrefix_t own_prefix_;
+  /// --secure: writers in the partition of this process's name, readers of every partition,
+  /// and a sample's sender taken from its writer's partition (writer_identity_).
+  bool secure_ = false;
+  mutable std::mutex writers_mutex_;
+  std::map<frtps::GUID_t, Sender> writer_identity_;
 };
 
 template <class Wire>

@@ -82,6 +82,40 @@ eprosima::fastrtps::Duration_t seconds(double s) {
 
 }  // namespace
 
+namespace {
+
+// The three builtin plugins of DDS Security with the files of participant `name`
+// (docs/SECURITY.md). Checked first: Fast DDS would only return a null participant.
+void add_security(fdds::DomainParticipantQos& qos, const std::string& dir,
+                  const std::string& name) {
+  if (const std::string why = check_secure_files(dir, name); !why.empty()) {
+    throw std::runtime_error("--secure: " + why);
+  }
+  const SecureFiles f = secure_files(dir, name);
+  auto uri = [](const std::string& path) {
+    return "file://" + std::filesystem::absolute(path).string();
+  };
+  auto& props = qos.properties().properties();
+  props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(f.identity_ca));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", uri(f.cert));
+  props.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", uri(f.key));
+  // A certificate revocation list, if the set has one (a retired robot's certificate).
+  const std::string crl = (std::filesystem::path(dir) / "identity_crl.pem").string();
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(crl, ec)) {
+    props.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_crl", uri(crl));
+  }
+  props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca",
+                     uri(f.permissions_ca));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", uri(f.governance));
+  props.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", uri(f.permissions));
+  props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+}  // namespace
+
 std::string validate(const DdsOptions& o) {
   if (o.domain < 0 || o.domain > 232) return "--domain must be 0 to 232";
   if (o.profile == "localhost") return "";
@@ -119,7 +153,7 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
   } else {
     qos.transport().use_builtin_transports = false;
     int participant_id = -1;  // Fast DDS's choice
-    if (o.profile == "localhost") {
+    if (o.profile == "localhost" && o.secure.empty()) {
       // Shared memory only where every peer is on this computer; across hosts it cannot
       // help, and on hosts that share one kernel (containers, network namespaces) it would
       // bypass the network being configured.
@@ -182,6 +216,9 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
     qos.wire_protocol().participant_id = participant_id;
   }
   qos.name(name);
+  if (!o.secure.empty()) {
+    add_security(qos, o.secure, o.secure_identity.empty() ? name : o.secure_identity);
+  }
 
   if (o.scenario_hash != 0) {
     const std::string data = participant_user_data(wire::PROTOCOL_VERSION, o.scenario_hash);
@@ -189,6 +226,10 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
   }
   auto* p = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain), qos, listener,
                                         fdds::StatusMask::none());
+  if (p == nullptr && !o.secure.empty()) {
+    throw std::runtime_error("DDS Security refused the participant " + name + " (certificates in " +
+                             o.secure + "; Fast DDS's own message is above)");
+  }
   if (p == nullptr) {
     throw std::runtime_error("could not create the DDS participant (profile " + o.profile +
                              ", domain " + std::to_string(o.domain) + ")");

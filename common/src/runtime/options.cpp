@@ -79,6 +79,9 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
   app.add_option("--peers", o.peers, "with --profile peers: HOST[,HOST...] (IPv4)");
   app.add_option("--server", o.server, "with --profile server: discovery server HOST:PORT");
   app.add_option("--domain", o.domain, "DDS domain id (0-232)")->check(CLI::Range(0, 232));
+  app.add_option("--secure", o.secure,
+                 "DDS Security with the certificates in DIR (scripts/make-certs.sh); flockmap "
+                 "run also takes auto: a throwaway set for this run");
   app.add_option("--timeout", o.peer_timeout,
                  "seconds a peer we wait for may stay silent before it is dropped")
       ->check(CLI::Range(0.1, 86400.0));
@@ -109,6 +112,19 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
   // Room in each shared-memory segment for a round of every agent's iterates.
   const double bytes = 2.0 * s.agents.count * s.make_grid().size() * 32.0;
   d.shm_segment_size = static_cast<std::uint32_t>(std::min(64.0e6, std::max(2.0e6, bytes)));
+  if (o.secure == "auto") {
+    throw scenario::ScenarioError("command line", "--secure",
+                                  "auto is for flockmap run only; give the folder of a "
+                                  "certificate set (scripts/make-certs.sh)");
+  }
+  if (!o.secure.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(o.secure, ec)) {
+      throw scenario::ScenarioError("command line", "--secure",
+                                    "'" + o.secure + "' is not a folder of certificates");
+    }
+    d.secure = std::filesystem::absolute(o.secure).string();
+  }
   const bool named = d.profile == "localhost" || d.profile == "peers" || d.profile == "server";
   if (!named && !std::filesystem::is_regular_file(d.profile)) {
     throw scenario::ScenarioError("command line", "--profile",
@@ -131,6 +147,7 @@ std::vector<std::string> dds_arguments(const DdsCliOptions& o) {
   if (o.lease > 0.0) a.insert(a.end(), {"--lease", std::to_string(o.lease)});
   if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
   if (!o.server.empty()) a.insert(a.end(), {"--server", o.server});
+  if (!o.secure.empty()) a.insert(a.end(), {"--secure", o.secure});
   return a;
 }
 

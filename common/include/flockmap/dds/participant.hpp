@@ -32,7 +32,28 @@ struct DdsOptions {
   /// This process's resolved scenario (scenario_hash(), convert.hpp), announced with the protocol version
   /// in the participant's user data; 0: none (a tool).
   std::uint64_t scenario_hash = 0;
+  /// DDS Security (docs/SECURITY.md): the folder of a certificate set (scripts/make-certs.sh),
+  /// empty for none. A participant named NAME uses DIR/NAME.cert.pem, DIR/NAME.key.pem and
+  /// DIR/NAME.permissions.p7s, with DIR/identity_ca.pem, DIR/permissions_ca.pem and
+  /// DIR/governance.p7s. Under it shared memory is off (UDP on 127.0.0.1 for localhost), every
+  /// writer is in the partition of its process's name and every reader reads all partitions.
+  std::string secure;
+  /// Under `secure`: whose certificate to use, if not the participant's name (a test tool
+  /// with an agent's certificate under a name of its own).
+  std::string secure_identity;
 };
+
+/// The files of participant `name` in a certificate folder (DdsOptions::secure).
+struct SecureFiles {
+  std::string identity_ca, permissions_ca, governance, cert, key, permissions;
+};
+SecureFiles secure_files(const std::string& dir, const std::string& name);
+
+/// Checks the certificate set for participant `name` before Fast DDS sees it: every file
+/// readable, the certificate within its validity, issued by the identity CA, matching its key,
+/// the governance and permissions signed by the permissions CA. Returns "" or the reason,
+/// naming the file.
+std::string check_secure_files(const std::string& dir, const std::string& name);
 
 /// Checks the options (profile name, addresses, domain range); returns "" or the reason.
 std::string validate(const DdsOptions& o);

@@ -31,8 +31,8 @@ void add_scenario_options(CLI::App& app, ScenarioOptions& o, bool with_overrides
 /// Loads the scenario and applies the overrides. Throws scenario::ScenarioError.
 scenario::Scenario resolve_scenario(const ScenarioOptions& o);
 
-/// The DDS options shared by every process: --profile, --peers, --server, --domain, and the
-/// waits: --timeout (peer), --startup-timeout, --lease.
+/// The DDS options shared by every process: --profile, --peers, --server, --domain, --secure,
+/// and the waits: --timeout (peer), --startup-timeout, --lease.
 struct DdsCliOptions {
   std::string profile = "localhost";
   std::string peers;  ///< comma-separated
@@ -41,6 +41,9 @@ struct DdsCliOptions {
   double peer_timeout = 30.0;
   double startup_timeout = 60.0;
   double lease = 0.0;  ///< 0: default_lease_seconds(agents)
+  /// --secure DIR: DDS Security with the certificate set in DIR (docs/SECURITY.md); empty:
+  /// off. `flockmap run` also takes `auto` (a throwaway set in the run's folder).
+  std::string secure;
 };
 
 void add_dds_options(CLI::App& app, DdsCliOptions& o);

@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# A secure swarm (docs/SECURITY.md), 7 agents, 300 steps:
+# - the plain run, with /dev/shm searched for the map's doubles while it runs: found (the
+#   positive control of the search);
+# - `flockmap run --secure auto` with impostors that have no certificate, named like the
+#   leader, the monitor and agents (hostile samples under those names), started before and
+#   during the run; while it runs: a tool with the tool certificate reads the map, one without
+#   reads nothing; what each certificate may create (agent 2's cannot write for agent 3);
+#   agent 2's certificate writing poses that claim to be agent 3 in its own partition; and
+#   /dev/shm searched for the map's doubles: none found;
+# - the secure run exits 0 with map.csv, trajectories.csv and series.csv byte-identical to the
+#   plain run's and flockmap sim's.
+# usage (inside scripts/netns-run): secure_run.sh BIN_DIR SOURCE_DIR DOMAIN CHAOS_PUBLISHER
+#   MAP_SUBSCRIBER SECURE_WRITER
+source "$(dirname "$0")/lib.sh"
+bin=$1 src=$2 domain=$3 chaos=$4 mapsub=$5 swriter=$6
+short_scenario "$src" 300 "$work/s.yaml" || exit 1
+"$bin/flockmap" sim --scenario "$work/s.yaml" --out "$work/sim" --quiet --no-plots || exit 1
+
+# The map's doubles as 8-byte little-endian patterns, one a line for grep -F (those with a
+# newline or a NUL byte left out: grep reads lines), from sim's map.csv (the runs' are equal).
+python3 - "$work/sim/map.csv" "$work/patterns" <<'EOF'
+import csv, math, struct, sys
+seen = set()
+with open(sys.argv[1]) as f:
+    for row in csv.DictReader(f):
+        for k in ("estimate", "confidence"):
+            v = float(row[k])
+            if not math.isfinite(v):
+                continue
+            b = struct.pack("<d", v)
+            if b"\n" not in b and b"\0" not in b:
+                seen.add(b)
+with open(sys.argv[2], "wb") as out:
+    for b in sorted(seen):
+        out.write(b + b"\n")
+EOF
+patterns=$(wc -l <"$work/patterns")
+echo "searching /dev/shm for $patterns of the map's doubles"
+
+# scan_shm OUT: every 0.3 s until killed, what /dev/shm holds of the patterns, into OUT
+scan_shm() {
+  while true; do
+    cat /dev/shm/* 2>/dev/null | LC_ALL=C grep -a -o -F -f "$work/patterns" >>"$1"
+    sleep 0.3
+  done
+}
+found() { LC_ALL=C sort -u "$1" | grep -c . ; }
+
+# 1. The plain run (the positive control of the search).
+: >"$work/plain.shm"
+scan_shm "$work/plain.shm" &
+scanner=$!
+cleanup_pids+=($scanner)
+timeout 120 "$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/plain" --domain "$domain" \
+  --no-plots >"$work/plain.out" 2>&1
+rc=$?
+kill "$scanner"
+wait "$scanner" 2>/dev/null
+check "plain run exits 0" test $rc -eq 0
+((rc == 0)) || show_logs "$work/plain"
+check "plain run: map.csv is byte-identical to flockmap sim's" cmp "$work/plain/map.csv" "$work/sim/map.csv"
+check "plain run: /dev/shm held the map's doubles while it ran ($(found "$work/plain.shm") of $patterns found)" \
+  test "$(found "$work/plain.shm")" -gt 0
+check "plain run: flockmap run says anyone on the domain can speak for any process" \
+  grep -q "without --secure anyone on DDS domain $domain can speak for any process" "$work/plain.out"
+check "plain run: so does each process's log (agent 0's)" \
+  grep -q "without --secure anyone on DDS domain $domain can speak for anyone" "$work/plain/logs/agent-0.log"
+
+# 2. The secure run, impostors (no certificate) started before it.
+impostor() {  # impostor NAME SECONDS: hostile samples under NAME
+  "$chaos" "$domain" "$2" 7 483 "$1" chaos >"$work/impostor-$1-$RANDOM.out" 2>&1 &
+  cleanup_pids+=($!)
+}
+for name in flockmap-leader flockmap-monitor flockmap-agent-0; do impostor "$name" 90; done
+sleep 1
+: >"$work/secure.shm"
+scan_shm "$work/secure.shm" &
+scanner=$!
+cleanup_pids+=($scanner)
+timeout 240 "$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/secure" --domain "$domain" \
+  --no-plots --secure auto >"$work/secure.out" 2>&1 &
+run=$!
+cleanup_pids+=($run)
+certs=$work/secure/secure
+# While it runs: once the monitor has written 20 steps.
+for _ in $(seq 1 1200); do
+  [[ -f $work/secure/series.csv && $(wc -l <"$work/secure/series.csv") -gt 20 ]] && break
+  sleep 0.1
+done
+check "the secure run has started (its monitor wrote 20 steps)" \
+  test "$(wc -l <"$work/secure/series.csv" 2>/dev/null || echo 0)" -gt 20
+check "--secure auto: the certificates are in the run's folder, mode 0700" \
+  test "$(stat -c %a "$certs" 2>/dev/null)" = 700
+for name in flockmap-agent-3 flockmap-leader flockmap-monitor; do impostor "$name" 60; done
+"$mapsub" "$domain" 60 0 "$certs" >"$work/tool.out" 2>"$work/tool.err" &
+tool=$!
+"$mapsub" "$domain" 8 0 >"$work/no-cert-tool.out" 2>"$work/no-cert-tool.err" &
+no_cert_tool=$!
+# Agent 2's certificate, in its own partition, writing poses that say they are agent 3's.
+"$swriter" "$domain" "$certs" flockmap-agent-2 write flockmap/pose flockmap-agent-2 6 3 >"$work/forger.out" 2>&1 &
+forger=$!
+cleanup_pids+=($tool $no_cert_tool $forger)
+# can NAME write|read TOPIC PARTITION: what the certificate of NAME may create
+can() { "$swriter" "$domain" "$certs" "$1" "$2" "flockmap/$3" "$4" 2>>"$work/can.err" | grep -xE "created|refused" | tail -n 1; }
+check "agent 2's certificate cannot create a writer of poses in agent 3's partition ($(can flockmap-agent-2 write pose flockmap-agent-3))" \
+  test "$(can flockmap-agent-2 write pose flockmap-agent-3)" = refused
+check "nor in every partition ($(can flockmap-agent-2 write pose '*'))" \
+  test "$(can flockmap-agent-2 write pose '*')" = refused
+check "it can in its own (the control: $(can flockmap-agent-2 write pose flockmap-agent-2))" \
+  test "$(can flockmap-agent-2 write pose flockmap-agent-2)" = created
+check "it cannot write the leader's commands ($(can flockmap-agent-2 write leader flockmap-leader))" \
+  test "$(can flockmap-agent-2 write leader flockmap-leader)" = refused
+check "nor the map ($(can flockmap-agent-2 write map flockmap-monitor))" \
+  test "$(can flockmap-agent-2 write map flockmap-monitor)" = refused
+check "the leader's certificate cannot write the map ($(can flockmap-leader write map flockmap-monitor))" \
+  test "$(can flockmap-leader write map flockmap-monitor)" = refused
+check "the monitor's cannot write poses ($(can flockmap-monitor write pose flockmap-agent-0))" \
+  test "$(can flockmap-monitor write pose flockmap-agent-0)" = refused
+check "the tool's can read the map ($(can flockmap-tool read map '*'))" \
+  test "$(can flockmap-tool read map '*')" = created
+check "but not the poses ($(can flockmap-tool read pose '*'))" \
+  test "$(can flockmap-tool read pose '*')" = refused
+check "nor write the map ($(can flockmap-tool write map flockmap-monitor))" \
+  test "$(can flockmap-tool write map flockmap-monitor)" = refused
+
+wait "$tool"
+tool_rc=$?
+wait "$no_cert_tool"
+no_cert_rc=$?
+wait "$forger"
+forger_rc=$?
+wait "$run"
+rc=$?
+kill "$scanner"
+wait "$scanner" 2>/dev/null
+cat "$work/secure.out"
+check "secure run with impostors exits 0" test $rc -eq 0
+((rc == 0)) || show_logs "$work/secure"
+check "secure run: map.csv is byte-identical to the plain run's and sim's" \
+  cmp "$work/secure/map.csv" "$work/plain/map.csv"
+check "trajectories.csv too" cmp "$work/secure/trajectories.csv" "$work/sim/trajectories.csv"
+check "series.csv too" cmp "$work/secure/series.csv" "$work/sim/series.csv"
+check "no agent was lost (metrics.json)" test "$(json "$work/secure/metrics.json" "m['drops']")" = 0
+check "the tool with the tool certificate read the map ($(cat "$work/tool.out" "$work/tool.err"))" \
+  bash -c "test $tool_rc -eq 0 && grep -q 'sane=1' '$work/tool.out'"
+check "the tool without a certificate read nothing (rc $no_cert_rc: $(cat "$work/no-cert-tool.err"))" \
+  bash -c "test $no_cert_rc -eq 1 && ! grep -q 'map step' '$work/no-cert-tool.out'"
+check "agent 2's certificate wrote poses as agent 3 in its own partition (rc $forger_rc)" \
+  bash -c "test $forger_rc -eq 0 && grep -q created '$work/forger.out'"
+rejected=0
+for i in 0 1 3 4 5 6; do
+  rejected=$((rejected + $(json "$work/secure/logs/agent-$i.stats.json" "m['topics']['flockmap/pose']['rejected']")))
+done
+check "the agents refused them: $rejected poses of agent 2's writer that claimed to be agent 3" \
+  test "$rejected" -gt 0
+check "logged as from the wrong sender" grep -q "rejected a sample on flockmap/pose: wrong sender" "$work/secure/logs/agent-0.log"
+check "no process saw two live participants with one name (the impostors were never heard)" \
+  bash -c "! grep -l 'two live participants' '$work/secure/logs/'*.log"
+check "secure run: /dev/shm held none of the map's doubles ($(found "$work/secure.shm") of $patterns found)" \
+  test "$(found "$work/secure.shm")" -eq 0
+check "the processes said they run with DDS Security (agent 0's log)" \
+  grep -q "DDS Security on" "$work/secure/logs/agent-0.log"
+finish
