@@ -58,7 +58,7 @@ EOF
   case $name in
     flockmap-agent-*)
       rule publish "$name" pose track consensus role measurement estimate config
-      rule subscribe "*" pose consensus role leader config ;;
+      rule subscribe "*" pose consensus role leader config map ;;  # map: keep_for_monitor
     flockmap-leader)
       rule publish "$name" leader leader_state config
       rule subscribe "*" track map config ;;
