@@ -17,38 +17,49 @@ bin=$1 src=$2 domain=$3 chaos=$4 mapsub=$5 swriter=$6
 short_scenario "$src" 300 "$work/s.yaml" || exit 1
 "$bin/flockmap" sim --scenario "$work/s.yaml" --out "$work/sim" --quiet --no-plots || exit 1
 
-# The map's doubles as 8-byte little-endian patterns, one a line for grep -F (those with a
-# newline or a NUL byte left out: grep reads lines), from sim's map.csv (the runs' are equal).
-python3 - "$work/sim/map.csv" "$work/patterns" <<'EOF'
+# The map's doubles (estimate and confidence of every cell, from sim's map.csv: the runs' are
+# equal) and the poses' (positions, trajectories.csv) as 8-byte little-endian patterns, one a
+# line for grep -F (those with a newline or a NUL byte left out: grep reads lines). The final
+# map is in shared memory only briefly, every pose all along.
+patterns() {  # patterns CSV COLUMNS OUT
+  python3 - "$1" "$2" "$3" <<'EOF'
 import csv, math, struct, sys
 seen = set()
 with open(sys.argv[1]) as f:
     for row in csv.DictReader(f):
-        for k in ("estimate", "confidence"):
+        for k in sys.argv[2].split(","):
             v = float(row[k])
             if not math.isfinite(v):
                 continue
             b = struct.pack("<d", v)
             if b"\n" not in b and b"\0" not in b:
                 seen.add(b)
-with open(sys.argv[2], "wb") as out:
+with open(sys.argv[3], "wb") as out:
     for b in sorted(seen):
         out.write(b + b"\n")
 EOF
-patterns=$(wc -l <"$work/patterns")
-echo "searching /dev/shm for $patterns of the map's doubles"
+}
+patterns "$work/sim/map.csv" estimate,confidence "$work/map.patterns"
+patterns "$work/sim/trajectories.csv" x,y "$work/pose.patterns"
+map_n=$(wc -l <"$work/map.patterns") pose_n=$(wc -l <"$work/pose.patterns")
+echo "searching /dev/shm for $map_n of the map's doubles and $pose_n of the poses'"
 
-# scan_shm OUT: every 0.3 s until killed, what /dev/shm holds of the patterns, into OUT
+# scan_shm OUT: every 0.3 s until killed, what /dev/shm holds of the patterns, into OUT.map
+# and OUT.pose
 scan_shm() {
+  : >"$1.map"
+  : >"$1.pose"
   while true; do
-    cat /dev/shm/* 2>/dev/null | LC_ALL=C grep -a -o -F -f "$work/patterns" >>"$1"
+    cat /dev/shm/* 2>/dev/null >"$1.now"
+    LC_ALL=C grep -a -o -F -f "$work/map.patterns" "$1.now" >>"$1.map"
+    LC_ALL=C grep -a -o -F -f "$work/pose.patterns" "$1.now" >>"$1.pose"
+    rm -f "$1.now"
     sleep 0.3
   done
 }
 found() { LC_ALL=C sort -u "$1" | grep -c . ; }
 
 # 1. The plain run (the positive control of the search).
-: >"$work/plain.shm"
 scan_shm "$work/plain.shm" &
 scanner=$!
 cleanup_pids+=($scanner)
@@ -60,8 +71,9 @@ wait "$scanner" 2>/dev/null
 check "plain run exits 0" test $rc -eq 0
 ((rc == 0)) || show_logs "$work/plain"
 check "plain run: map.csv is byte-identical to flockmap sim's" cmp "$work/plain/map.csv" "$work/sim/map.csv"
-check "plain run: /dev/shm held the map's doubles while it ran ($(found "$work/plain.shm") of $patterns found)" \
-  test "$(found "$work/plain.shm")" -gt 0
+pm=$(found "$work/plain.shm.map") pp=$(found "$work/plain.shm.pose")
+check "plain run: /dev/shm held the swarm's doubles while it ran (the map's: $pm of $map_n, the poses': $pp of $pose_n)" \
+  test $((pm + pp)) -gt 0
 check "plain run: flockmap run says anyone on the domain can speak for any process" \
   grep -q "without --secure anyone on DDS domain $domain can speak for any process" "$work/plain.out"
 check "plain run: so does each process's log (agent 0's)" \
@@ -74,7 +86,6 @@ impostor() {  # impostor NAME SECONDS: hostile samples under NAME
 }
 for name in flockmap-leader flockmap-monitor flockmap-agent-0; do impostor "$name" 90; done
 sleep 1
-: >"$work/secure.shm"
 scan_shm "$work/secure.shm" &
 scanner=$!
 cleanup_pids+=($scanner)
@@ -144,9 +155,10 @@ check "series.csv too" cmp "$work/secure/series.csv" "$work/sim/series.csv"
 check "no agent was lost (metrics.json)" test "$(json "$work/secure/metrics.json" "m['drops']")" = 0
 check "the tool with the tool certificate read the map ($(cat "$work/tool.out" "$work/tool.err"))" \
   bash -c "test $tool_rc -eq 0 && grep -q 'sane=1' '$work/tool.out'"
-check "the tool without a certificate read nothing (rc $no_cert_rc: $(cat "$work/no-cert-tool.err"))" \
-  bash -c "test $no_cert_rc -eq 1 && ! grep -q 'map step' '$work/no-cert-tool.out'"
-check "agent 2's certificate wrote poses as agent 3 in its own partition (rc $forger_rc)" \
+# Without a certificate a tool hears only the impostors (their maps have nx=-4: not sane).
+check "the tool without a certificate read none of the swarm's maps (rc $no_cert_rc: $(cat "$work/no-cert-tool.out" "$work/no-cert-tool.err"))" \
+  bash -c "test $no_cert_rc -eq 1 && ! grep -q 'sane=1' '$work/no-cert-tool.out'"
+check "agent 2's certificate wrote poses as agent 3 in its own partition (rc $forger_rc, $(grep matched "$work/forger.out"))" \
   bash -c "test $forger_rc -eq 0 && grep -q created '$work/forger.out'"
 rejected=0
 for i in 0 1 3 4 5 6; do
@@ -157,8 +169,9 @@ check "the agents refused them: $rejected poses of agent 2's writer that claimed
 check "logged as from the wrong sender" grep -q "rejected a sample on flockmap/pose: wrong sender" "$work/secure/logs/agent-0.log"
 check "no process saw two live participants with one name (the impostors were never heard)" \
   bash -c "! grep -l 'two live participants' '$work/secure/logs/'*.log"
-check "secure run: /dev/shm held none of the map's doubles ($(found "$work/secure.shm") of $patterns found)" \
-  test "$(found "$work/secure.shm")" -eq 0
+sm=$(found "$work/secure.shm.map") sp=$(found "$work/secure.shm.pose")
+check "secure run: /dev/shm held none of them (the map's: $sm of $map_n, the poses': $sp of $pose_n)" \
+  test $((sm + sp)) -eq 0
 check "the processes said they run with DDS Security (agent 0's log)" \
   grep -q "DDS Security on" "$work/secure/logs/agent-0.log"
 finish

@@ -5,7 +5,8 @@
 // usage: secure_writer DOMAIN DIR NAME write|read TOPIC PARTITION [SECONDS AGENT]
 // Prints "created" (exit 0) or "refused" (exit 3); 2 on bad arguments, 1 if the participant
 // cannot be created. With SECONDS and AGENT (write, TOPIC flockmap/pose only) it then writes,
-// for SECONDS, poses that claim to be agent AGENT, steps 0 to 999 over and over.
+// for SECONDS, poses that claim to be agent AGENT, steps 0 to 299 over and over, once a
+// reader has matched.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -106,11 +107,23 @@ int main(int argc, char** argv) {
   if (created && argc == 9) {
     const double seconds = std::atof(argv[7]);
     const int agent = std::atoi(argv[8]);
+    // The handshakes take a while on a busy machine: write once some reader has matched
+    // (60 s at most), and say how many had.
+    PublicationMatchedStatus st;
+    for (int i = 0; i < 600; ++i) {
+      writer->get_publication_matched_status(st);
+      if (st.current_count > 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    writer->get_publication_matched_status(st);
+    std::printf("matched %d readers\n", st.current_count);
+    std::fflush(stdout);
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     for (long long k = 0; std::chrono::steady_clock::now() < end; ++k) {
       wire::Pose m;
       m.agent(agent);
-      m.step(k % 1000);
+      m.step(k % 300);
       wire::Vec2 v;
       v.x(50.0);
       v.y(50.0);

@@ -261,11 +261,42 @@ void DdsBus::Impl::writer_discovered(const frtps::WriterDiscoveryInfo& info) {
   writer_identity_[guid] = detail::sender_of_partitions(info.info.m_qos.m_partition.names());
 }
 
+void DdsBus::Impl::on_authentication(const frtps::GuidPrefix_t& prefix, bool ok) {
+  spdlog::debug("participant {}: {}", prefix_text(prefix),
+                ok ? "authenticated" : "failed its authentication");
+  const auto pending = unauthenticated_.find(prefix);
+  if (!ok) {
+    authenticated_.erase(prefix);
+    if (pending != unauthenticated_.end()) unauthenticated_.erase(pending);
+    return;
+  }
+  authenticated_.insert(prefix);
+  if (pending != unauthenticated_.end()) {
+    const Pending p = std::move(pending->second);
+    unauthenticated_.erase(pending);
+    on_participant(p.name, prefix, frtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT,
+                   p.user_data);
+  }
+}
+
 void DdsBus::Impl::on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
                     frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status,
                     const std::vector<std::uint8_t>& user_data) {
   using S = frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
   spdlog::debug("participant {} ({}): {}", name, prefix_text(prefix), describe_status(status));
+  if (secure_) {
+    if (status == S::DISCOVERED_PARTICIPANT && authenticated_.count(prefix) == 0) {
+      // Heard of once it passes; bounded (announcements without a certificate cost nothing
+      // to send, each under a new GUID).
+      if (unauthenticated_.size() >= 256) unauthenticated_.erase(unauthenticated_.begin());
+      unauthenticated_[prefix] = Pending{name, user_data};
+      return;
+    }
+    if (status == S::REMOVED_PARTICIPANT || status == S::DROPPED_PARTICIPANT) {
+      authenticated_.erase(prefix);
+      unauthenticated_.erase(prefix);
+    }
+  }
   if (status == S::DISCOVERED_PARTICIPANT) {
     // A flockmap process of another protocol version is never heard: its samples would
     // not mean what ours do. (One that announces nothing, a tool, is judged by its samples.)

@@ -235,6 +235,26 @@ class DdsBus::Impl {
       }
     }
 
+    // Under --secure: a participant's handshake succeeded (or failed). Only one that passed
+    // is heard of at all (on_participant): Fast DDS 2.9 reports the discovery of one without
+    // a certificate too (measured: an impostor named flockmap-leader stopped a secure run as
+    // a squatter), and its announcement, names included, is anyone's to send.
+    void onParticipantAuthentication(fdds::DomainParticipant* /*p*/,
+                                     frtps::ParticipantAuthenticationInfo&& info) override {
+      if (!impl_.secure_) return;
+      try {
+        const bool ok =
+            info.status == frtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT;
+        impl_.bus_.enqueue([&impl = impl_, prefix = info.guid.guidPrefix,
+                            ok] { impl.on_authentication(prefix, ok); },
+                           -1);
+      } catch (const std::exception& e) {
+        impl_.listener_failed("", e.what());
+      } catch (...) {
+        impl_.listener_failed("", "an unknown exception");
+      }
+    }
+
     // Under --secure: whom each remote writer speaks for (writer_identity()).
     void on_publisher_discovery(fdds::DomainParticipant* /*p*/,
                                 frtps::WriterDiscoveryInfo&& info) override {
@@ -260,6 +280,9 @@ class DdsBus::Impl {
     const auto it = writer_identity_.find(writer);
     return it == writer_identity_.end() ? Sender{} : it->second;
   }
+
+  // On the owner's thread, under --secure: the handshake with participant `prefix` ended.
+  void on_authentication(const frtps::GuidPrefix_t& prefix, bool ok);
 
   // On the owner's thread: a participant discovered, or gone.
   void on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
@@ -306,6 +329,14 @@ class DdsBus::Impl {
   /// --secure: writers in the partition of this process's name, readers of every partition,
   /// and a sample's sender taken from its writer's partition (writer_identity_).
   bool secure_ = false;
+  /// Under --secure (owner's thread): the participants that passed the handshake, and those
+  /// discovered before it ended, heard of once they pass.
+  std::set<frtps::GuidPrefix_t> authenticated_;
+  struct Pending {
+    std::string name;
+    std::vector<std::uint8_t> user_data;
+  };
+  std::map<frtps::GuidPrefix_t, Pending> unauthenticated_;
   mutable std::mutex writers_mutex_;
   std::map<frtps::GUID_t, Sender> writer_identity_;
 };
