@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,7 @@
 #include <spdlog/spdlog.h>
 
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/writer/WriterDiscoveryInfo.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -44,6 +46,12 @@ core::AgentId agent_of(const std::string& name);
 // Why the sample this thread took last was refused before it was deserialised (too long, or
 // unreadable), or "" if it was not; clears it.
 std::string take_refusal();
+
+/// Under --secure, whom a writer speaks for: the one partition of its publisher that is a
+/// role's name (flockmap-agent-K, flockmap-leader, flockmap-monitor), which access control
+/// grants only to the certificate of that name (docs/SECURITY.md). Other partitions (tiles,
+/// say) are passed over. None, or two role names: nobody (name "", agent -1).
+Sender sender_of_partitions(const std::vector<std::string>& partitions);
 
 // With max_blocking_time 1 s: about as long as a dead reader's lease (DdsOptions).
 inline constexpr int kWriteAttempts = 30;
@@ -148,11 +156,22 @@ class DdsBus::Impl {
       while (reader->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
         const std::string refused = take_refusal();
         if (!info.valid_data) continue;
-        const auto prefix = info.sample_identity.writer_guid().guidPrefix;
+        const frtps::GUID_t& writer = info.sample_identity.writer_guid();
+        const auto prefix = writer.guidPrefix;
         if (prefix == impl_.own_prefix_) continue;  // already in the mailbox (see post())
         Delivery d = refused.empty()
                          ? convert_(w)
                          : Delivery{[refused](const Sender&) { return refused; }, -1};
+        if (impl_.secure_) {
+          // The sender is whom the writer's partition says, as discovery announced it: Fast
+          // DDS 2.9 notifies a writer's discovery before it pairs the writer with our readers
+          // (PDP::addWriterProxyData), so it is known by the time its first sample comes.
+          impl_.bus_.enqueue(
+              [&impl = impl_, topic = &topic_, sender = impl_.writer_identity(writer),
+               apply = std::move(d.apply)] { impl.deliver_from(*topic, sender, apply); },
+              d.agent);
+          continue;
+        }
         impl_.bus_.enqueue(
             [&impl = impl_, topic = &topic_, prefix, apply = std::move(d.apply)] {
               impl.deliver(*topic, prefix, apply);
@@ -187,7 +206,9 @@ class DdsBus::Impl {
 
   // On the owner's thread: a sample from the participant of `prefix`.
   void deliver(const std::string& topic, const frtps::GuidPrefix_t& prefix, const Apply& apply) {
-    const Sender& sender = sender_of(prefix);
+    deliver_from(topic, sender_of(prefix), apply);
+  }
+  void deliver_from(const std::string& topic, const Sender& sender, const Apply& apply) {
     ++bus_.counters_.at(topic).received;
     std::string why;
     try {
@@ -224,9 +245,54 @@ class DdsBus::Impl {
       }
     }
 
+    // Under --secure: a participant's handshake succeeded (or failed). Only one that passed
+    // is heard of at all (on_participant): Fast DDS 2.9 reports the discovery of one without
+    // a certificate too (measured: an impostor named flockmap-leader stopped a secure run as
+    // a squatter), and its announcement, names included, is anyone's to send.
+    void onParticipantAuthentication(fdds::DomainParticipant* /*p*/,
+                                     frtps::ParticipantAuthenticationInfo&& info) override {
+      if (!impl_.secure_) return;
+      try {
+        const bool ok =
+            info.status == frtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT;
+        impl_.bus_.enqueue([&impl = impl_, prefix = info.guid.guidPrefix,
+                            ok] { impl.on_authentication(prefix, ok); },
+                           -1);
+      } catch (const std::exception& e) {
+        impl_.listener_failed("", e.what());
+      } catch (...) {
+        impl_.listener_failed("", "an unknown exception");
+      }
+    }
+
+    // Under --secure: whom each remote writer speaks for (writer_identity()).
+    void on_publisher_discovery(fdds::DomainParticipant* /*p*/,
+                                frtps::WriterDiscoveryInfo&& info) override {
+      if (!impl_.secure_) return;
+      try {
+        impl_.writer_discovered(info);
+      } catch (const std::exception& e) {
+        impl_.listener_failed("", e.what());
+      } catch (...) {
+        impl_.listener_failed("", "an unknown exception");
+      }
+    }
+
    private:
     Impl& impl_;
   };
+
+  // Under --secure, from a discovery thread: a remote writer discovered, changed or gone.
+  void writer_discovered(const frtps::WriterDiscoveryInfo& info);
+  // Under --secure, from a listener thread: whom `writer` speaks for (nobody if unknown).
+  Sender writer_identity(const frtps::GUID_t& writer) const {
+    std::lock_guard<std::mutex> held(writers_mutex_);
+    const auto it = writer_identity_.find(writer);
+    return it == writer_identity_.end() ? Sender{} : it->second;
+  }
+
+  // On the owner's thread, under --secure: the handshake with participant `prefix` ended.
+  void on_authentication(const frtps::GuidPrefix_t& prefix, bool ok);
 
   // On the owner's thread: a participant discovered, or gone.
   void on_participant(const std::string& name, const frtps::GuidPrefix_t& prefix,
@@ -270,6 +336,19 @@ class DdsBus::Impl {
   std::set<std::string> other_versions_;  ///< participants refused for their protocol version
   std::string own_name_;
   frtps::GuidPrefix_t own_prefix_;
+  /// --secure: writers in the partition of this process's name, readers of every partition,
+  /// and a sample's sender taken from its writer's partition (writer_identity_).
+  bool secure_ = false;
+  /// Under --secure (owner's thread): the participants that passed the handshake, and those
+  /// discovered before it ended, heard of once they pass.
+  std::set<frtps::GuidPrefix_t> authenticated_;
+  struct Pending {
+    std::string name;
+    std::vector<std::uint8_t> user_data;
+  };
+  std::map<frtps::GuidPrefix_t, Pending> unauthenticated_;
+  mutable std::mutex writers_mutex_;
+  std::map<frtps::GUID_t, Sender> writer_identity_;
 };
 
 template <class Wire>
