@@ -20,6 +20,7 @@ COPY monitor /src/monitor
 COPY sim /src/sim
 COPY plot /src/plot
 COPY app /src/app
+COPY tools /src/tools
 COPY scenarios /src/scenarios
 COPY docker/runtime-packages.sh /src/docker/
 # Without the tests: the image runs a swarm, the test suite runs on the host.
