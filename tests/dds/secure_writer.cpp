@@ -30,7 +30,9 @@
 #include "flockmap/dds/participant.hpp"
 #include "flockmap/dds/topics.hpp"
 #include "flockmapPubSubTypes.h"
+#if FLOCKMAP_TYPE_OBJECTS
 #include "flockmapTypeObject.h"
+#endif
 
 using namespace eprosima::fastdds::dds;
 namespace wire = flockmap::wire;
@@ -72,7 +74,9 @@ int main(int argc, char** argv) {
   o.secure = argv[2];
   o.participants = 24;
   o.secure_identity = argv[3];  // under a name of its own: not a second flockmap-agent-2
+#if FLOCKMAP_TYPE_OBJECTS
   registerflockmapTypes();
+#endif
   DomainParticipant* p = nullptr;
   try {
     p = flockmap::dds::create_participant(o, "secure-writer-test", nullptr);
