@@ -11,7 +11,11 @@
        process then expects to be free.
      - Peers: Cyclone announces itself to the well-known discovery port of every local
        participant index up to MaxAutoParticipantIndex, which is how the swarm's processes
-       (Fast DDS participant ids 0 .. 15 by default) learn of it. -->
+       (Fast DDS participant ids 0 .. 15 by default) learn of it.
+     - SPDPInterval 1 s: a reader started before the swarm announced itself to no one (its
+       first announcement found no process) and, at the default interval of 30 s, not again
+       before a short run had ended: it never got the final map. The swarm's processes do
+       not announce themselves to it (it is on no port they know). -->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain Id="any">
     <General>
@@ -23,6 +27,7 @@
     <Discovery>
       <ParticipantIndex>none</ParticipantIndex>
       <MaxAutoParticipantIndex>31</MaxAutoParticipantIndex>
+      <SPDPInterval>1 s</SPDPInterval>
       <Peers>
         <Peer address="127.0.0.1"/>
       </Peers>
