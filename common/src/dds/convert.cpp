@@ -271,23 +271,30 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
   if (!(w.sensing_range() > 0.0) || !std::isfinite(w.sensing_range())) {
     return "sensing range not positive";
   }
-  for (std::size_t i = 0; i < w.cells().size(); ++i) {
-    if (w.variance()[i] < 0.0) return "negative variance";
-    if (w.y()[i] < 0.0) return "negative confidence";
-  }
-  if (l.physical()) {
+  // One pass over the cells (every round of every step comes through here), with the
+  // sender's bounds computed once.
+  const bool physical = l.physical();
+  double v_min = 0.0, v_max = 0.0;
+  if (physical) {
     const double range = l.sensing_range[static_cast<std::size_t>(w.agent())];
     if (w.sensing_range() != range) {
       return fmt_bound("sensing range", w.sensing_range(), range, range, "the scenario's");
     }
-    for (std::size_t i = 0; i < w.cells().size(); ++i) {
-      if (w.variance()[i] != 0.0) {
-        if (auto bad = check_variance(w.variance()[i], w.agent(), l); !bad.empty()) return bad;
-      }
-      if (!within(w.y()[i], 0.0, l.max_step_confidence)) {
-        return fmt_bound("confidence iterate", w.y()[i], 0.0, l.max_step_confidence,
-                         "what one step's consensus can reach");
-      }
+    v_min = l.min_variance(w.agent());
+    v_max = l.max_variance(w.agent());
+  }
+  for (std::size_t i = 0; i < w.cells().size(); ++i) {
+    const double v = w.variance()[i], y = w.y()[i];
+    if (v < 0.0) return "negative variance";
+    if (y < 0.0) return "negative confidence";
+    if (!physical) continue;
+    if (v != 0.0 && !within(v, v_min, v_max)) {  // 0: the sender did not observe the cell
+      return fmt_bound("variance", v, v_min, v_max,
+                       "the measurement model's bounds for the agent's sensing range");
+    }
+    if (!within(y, 0.0, l.max_step_confidence)) {
+      return fmt_bound("confidence iterate", y, 0.0, l.max_step_confidence,
+                       "what one step's consensus can reach");
     }
   }
   out.agent = w.agent();
