@@ -37,6 +37,7 @@ add_library(flockmap::scenario ALIAS flockmap_scenario)
 # every transport implements, and the mailbox that orders what arrives. No DDS.
 add_library(flockmap_protocol
   src/protocol/handover.cpp
+  src/protocol/locality.cpp
   src/protocol/mailbox.cpp
   src/protocol/membership.cpp
 )

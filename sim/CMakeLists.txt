@@ -2,6 +2,7 @@
 # monitor over it.
 add_library(flockmap_sim
   src/in_memory_bus.cpp
+  src/neighbour_audit.cpp
   src/swarm.cpp
 )
 target_include_directories(flockmap_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -181,7 +181,8 @@ bool AgentRunner::advance_join() {
     if (join_at_ >= 0 && ref->step < join_at_) return false;  // wait for the swarm to get there
     join_at_ = -1;  // the swarm went past without us: ask again
   }
-  const core::Step at = ref->step + 2 * delay;
+  // Just after a beacon step: the members' poses of join_at - 1 reach us wherever we are.
+  const core::Step at = schedule_.join_step_from(ref->step + 2 * delay);
   if (at >= schedule_.steps) {
     // The run ends before the swarm could take us in.
     steps_out_ += schedule_.steps - left_step_;
@@ -257,6 +258,7 @@ bool AgentRunner::advance() {
         poses.push_back(*p);
       }
       node_.observe_poses(poses);
+      if (observer_) observer_(node_.id(), t, poses);
       excluded_.clear();
       if (schedule_.selects(t)) {
         announced_ = false;
@@ -376,22 +378,28 @@ std::size_t AgentRunner::skip_distant(core::Step t) {
   // 1e-9 against rounding. A pose of a later step bounds j's position at t as well: j may
   // be ahead of us, its pose of t gone from its writer's history before our readers were
   // there to take it (we rejoined), and waiting for that pose would be waiting for good.
+  // So does the latest pose of j up to t, which with neighbour-only poses (LocalityPlan)
+  // need not be the latest: j, far ahead and far away, sent us its beacons of later steps
+  // but not its pose of t, which went only to the tiles around it then.
   // Not at step 0 (there is no earlier pose).
   const AgentConfig& c = node_.config();
-  const double d = c.max_speed * c.dt;
+  const double d = wait_step_reach_ >= 0.0 ? wait_step_reach_ : c.max_speed * c.dt;
   if (t == 0 || !std::isfinite(d) || roster_.waiting.empty()) return 0;
   const core::Vec2 q = node_.kinematics().q;
   const auto before = roster_.waiting.size();
   roster_.waiting.erase(
       std::remove_if(roster_.waiting.begin(), roster_.waiting.end(),
                      [&](core::AgentId j) {
-                       const protocol::Pose* p = bus_.latest_pose(j);
-                       if (p == nullptr || p->step == t) return false;
-                       const auto steps = static_cast<double>(std::abs(t - p->step));
-                       const double reach = (c.comm_range + steps * d) * (1 + 1e-9);
-                       if ((p->q - q).squaredNorm() <= reach * reach) return false;
+                       auto far = [&](const protocol::Pose* p) {
+                         if (p == nullptr || p->step == t) return false;
+                         const auto steps = static_cast<double>(std::abs(t - p->step));
+                         const double reach = (c.comm_range + steps * d) * (1 + 1e-9);
+                         return (p->q - q).squaredNorm() > reach * reach;
+                       };
+                       const protocol::Pose* latest = bus_.latest_pose(j);
+                       if (!far(latest) && !far(bus_.pose_at_or_before(j, t))) return false;
                        // Its pose is not read at this step: what it announces is learned here.
-                       membership_.learn(p->changes, t);
+                       if (latest != nullptr) membership_.learn(latest->changes, t);
                        return true;
                      }),
       roster_.waiting.end());

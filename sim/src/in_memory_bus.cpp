@@ -1,6 +1,7 @@
 #include "flockmap/sim/in_memory_bus.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -15,6 +16,11 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
   void publish(const protocol::Pose& m) override {
     if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.pose;
+    if (hub_.locality_.enabled() && self_) {
+      hub_.publish_local(*self_, m);
+      return;
+    }
+    hub_.counts_.pose_deliveries += static_cast<std::uint64_t>(hub_.capacity_ - 1);
     hub_.broadcast(index_, m);
   }
   void publish(const protocol::Iterate& m) override {
@@ -51,8 +57,16 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
     hub_.broadcast(index_, m);
   }
 
-  const protocol::Pose* pose(core::AgentId a, core::Step s) override { return box().pose(a, s); }
-  const protocol::Pose* latest_pose(core::AgentId a) override { return box().latest_pose(a); }
+  // With locality, an endpoint that reads the shared box sees only the poses delivered to it.
+  const protocol::Pose* pose(core::AgentId a, core::Step s) override {
+    return filtered() ? seen().pose(a, s) : box().pose(a, s);
+  }
+  const protocol::Pose* latest_pose(core::AgentId a) override {
+    return filtered() ? seen().latest(a) : box().latest_pose(a);
+  }
+  const protocol::Pose* pose_at_or_before(core::AgentId a, core::Step s) override {
+    return filtered() ? seen().at_or_before(a, s) : box().pose_at_or_before(a, s);
+  }
   // An iterate reaches only the agents it names (its sender's neighbours of the step), as
   // over DDS, where a writer-side filter never sends it to anyone else.
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override {
@@ -85,6 +99,10 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
 
  private:
   protocol::Mailbox& box() { return hub_.inbox(index_); }
+  bool filtered() const {
+    return hub_.locality_.enabled() && self_ && hub_.own_.count(index_) == 0;
+  }
+  const SeenPoses& seen() const { return hub_.seen_[static_cast<std::size_t>(*self_)]; }
 
   InMemoryHub& hub_;
   std::optional<core::AgentId> self_;
@@ -237,7 +255,110 @@ std::size_t InMemoryHub::pump() {
   return n;
 }
 
+void InMemoryHub::set_locality(const protocol::LocalityPlan& plan) {
+  if (published_) throw std::logic_error("set_locality() after samples were published");
+  locality_ = plan;
+  const auto n = static_cast<std::size_t>(capacity_);
+  rings_.assign(n, protocol::PoseRing(plan));
+  last_pose_step_.assign(n, -2);
+  history_.assign(n, {});
+  seen_.assign(n, SeenPoses{std::vector<std::map<core::Step, PosePtr>>(n)});
+}
+
+void InMemoryHub::publish_local(core::AgentId from, const protocol::Pose& m) {
+  published_ = true;
+  const auto f = static_cast<std::size_t>(from);
+  protocol::PoseRing& ring = rings_[f];
+  const protocol::PoseRing before = ring;
+  const protocol::PoseRing::Change change = ring.update(m.q);
+  // Matches gained by the move: the writer's history goes to each new reader (transient
+  // local), before the new pose.
+  auto rematch = [&](core::AgentId writer, core::AgentId reader) {
+    for (const PosePtr& h : history_[static_cast<std::size_t>(writer)]) {
+      ++counts_.pose_rematched;
+      deliver_pose(writer, reader, h);
+    }
+  };
+  for (core::AgentId e = 0; e < capacity_; ++e) {
+    const protocol::PoseRing& other = rings_[static_cast<std::size_t>(e)];
+    if (e == from || !other.placed()) continue;
+    if (change.reader && ring.reads(other.writer_tile()) &&
+        !(before.placed() && before.reads(other.writer_tile()))) {
+      rematch(e, from);
+    }
+    if (change.writer && other.reads(ring.writer_tile()) &&
+        !(before.placed() && other.reads(before.writer_tile()))) {
+      rematch(from, e);
+    }
+  }
+  const auto pose = std::make_shared<const protocol::Pose>(m);
+  auto& history = history_[f];
+  history.push_back(pose);
+  if (history.size() > kPoseHistory) history.pop_front();
+  // To everyone at a beacon step, at the first pose after a gap (a start or a rejoin: no one
+  // may know where the sender is), and while it carries a membership change or a handover
+  // still to take effect (all must agree on those, as before: they are rare, and a fault-free
+  // run has none).
+  const bool to_all = locality_.beacon(m.step) || last_pose_step_[f] != m.step - 1 ||
+                      !m.changes.empty() || !m.handovers.empty();
+  last_pose_step_[f] = m.step;
+  deliver_pose(from, kObserver, pose);
+  for (core::AgentId e = 0; e < capacity_; ++e) {
+    const protocol::PoseRing& other = rings_[static_cast<std::size_t>(e)];
+    if (e == from || to_all || (other.placed() && other.reads(ring.writer_tile()))) {
+      if (e != from) ++counts_.pose_deliveries;
+      deliver_pose(from, e, pose);
+    }
+  }
+}
+
+void InMemoryHub::deliver_pose(core::AgentId from, int to, const PosePtr& m) {
+  if (const auto own = own_.find(to); own != own_.end()) {
+    send(from, to, *own->second, *m);
+    return;
+  }
+  auto mark = [this, to, m] {
+    if (shared_.pose(m->agent, m->step) == nullptr) shared_.put(*m);
+    if (to == kObserver) return;
+    auto& by_step = seen_[static_cast<std::size_t>(to)].by_writer[static_cast<std::size_t>(m->agent)];
+    by_step.emplace(m->step, m);
+  };
+  if (!jitter_) {
+    mark();
+  } else {
+    pending_.emplace_back(std::move(mark));
+  }
+}
+
+const protocol::Pose* InMemoryHub::SeenPoses::pose(core::AgentId a, core::Step s) const {
+  if (a < 0 || static_cast<std::size_t>(a) >= by_writer.size()) return nullptr;
+  const auto& by_step = by_writer[static_cast<std::size_t>(a)];
+  const auto it = by_step.find(s);
+  return it == by_step.end() ? nullptr : it->second.get();
+}
+
+const protocol::Pose* InMemoryHub::SeenPoses::latest(core::AgentId a) const {
+  if (a < 0 || static_cast<std::size_t>(a) >= by_writer.size()) return nullptr;
+  const auto& by_step = by_writer[static_cast<std::size_t>(a)];
+  return by_step.empty() ? nullptr : by_step.rbegin()->second.get();
+}
+
+const protocol::Pose* InMemoryHub::SeenPoses::at_or_before(core::AgentId a, core::Step s) const {
+  if (a < 0 || static_cast<std::size_t>(a) >= by_writer.size()) return nullptr;
+  const auto& by_step = by_writer[static_cast<std::size_t>(a)];
+  const auto it = by_step.upper_bound(s);
+  return it == by_step.begin() ? nullptr : std::prev(it)->second.get();
+}
+
+void InMemoryHub::SeenPoses::release_before(core::Step step) {
+  for (auto& by_step : by_writer) {
+    auto end = by_step.lower_bound(step);
+    if (end != by_step.begin()) by_step.erase(by_step.begin(), std::prev(end));
+  }
+}
+
 void InMemoryHub::release_before(core::Step step) {
+  for (SeenPoses& seen : seen_) seen.release_before(step);
   shared_.release_before(step);
   for (auto& [e, box] : own_) box->release_before(step);
   for (auto& [id, box] : commands_) box.release_before(step);

@@ -19,6 +19,7 @@ InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor:
       truth_(std::make_shared<const std::vector<double>>(grid_.sample(*s.make_field()))),
       schedule_(scenario::make_schedule(s)),
       hub_(std::max(s.agents.capacity, s.agents.count)) {
+  hub_.set_locality(scenario::make_locality(s));
   const std::vector<core::Vec2> starts = s.start_positions();
   for (core::AgentId id = 0; id < s.agents.count; ++id) {
     agents_.push_back(
@@ -34,6 +35,21 @@ InProcessSwarm::InProcessSwarm(const scenario::Scenario& s, std::vector<monitor:
 }
 
 InProcessSwarm::~InProcessSwarm() = default;
+
+void InProcessSwarm::observe_poses(const agent::AgentRunner::PoseObserver& f) {
+  pose_observer_ = f;
+  for (auto& r : agent_runners_) configure(*r);
+}
+
+void InProcessSwarm::set_wait_step_reach(double d) {
+  wait_step_reach_ = d;
+  for (auto& r : agent_runners_) configure(*r);
+}
+
+void InProcessSwarm::configure(agent::AgentRunner& r) const {
+  r.set_pose_observer(pose_observer_);
+  if (wait_step_reach_ >= 0.0) r.set_wait_step_reach(wait_step_reach_);
+}
 
 bool InProcessSwarm::all_finished() const {
   for (std::size_t i = 0; i < agent_runners_.size(); ++i) {
@@ -108,6 +124,7 @@ void InProcessSwarm::add_fault(const Fault& f) {
       agents_.push_back(agent::make_simulated_agent(scenario_, id, start, grid_, truth_));
       agent_runners_.push_back(std::make_unique<agent::AgentRunner>(
           *agents_.back(), hub_.agent(id), schedule_, true));
+      configure(*agent_runners_.back());
       slots_.emplace_back();
       slots_.back().started = false;
       slots_.back().crashed = id != f.agent;  // a gap: never there

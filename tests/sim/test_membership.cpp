@@ -28,6 +28,9 @@ class DroppedPeerView final : public protocol::Bus {
   void publish(const protocol::EstimateReport& m) override { inner_.publish(m); }
   const protocol::Pose* pose(core::AgentId a, core::Step s) override { return inner_.pose(a, s); }
   const protocol::Pose* latest_pose(core::AgentId a) override { return inner_.latest_pose(a); }
+  const protocol::Pose* pose_at_or_before(core::AgentId a, core::Step s) override {
+    return inner_.pose_at_or_before(a, s);
+  }
   const protocol::RoleAnnouncement* join_request(core::AgentId a) override {
     return inner_.join_request(a);
   }

@@ -460,6 +460,10 @@ const protocol::EstimateReport* DdsBus::estimate(core::AgentId a, core::Step s) 
 bool DdsBus::suspected(core::AgentId a) { return peers_.suspected(a); }
 
 const protocol::Pose* DdsBus::latest_pose(core::AgentId a) { return mailbox_.latest_pose(a); }
+
+const protocol::Pose* DdsBus::pose_at_or_before(core::AgentId a, core::Step s) {
+  return mailbox_.pose_at_or_before(a, s);
+}
 const protocol::RoleAnnouncement* DdsBus::join_request(core::AgentId a) {
   return mailbox_.join_request(a);
 }

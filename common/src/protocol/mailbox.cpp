@@ -1,6 +1,7 @@
 #include "flockmap/protocol/mailbox.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <limits>
 
 namespace flockmap::protocol {
@@ -56,8 +57,22 @@ void erase_below(Map& map, const Key& first_kept) {
 }
 }  // namespace
 
+const Pose* Mailbox::pose_at_or_before(AgentId a, Step s) const {
+  const auto it = by_agent_.upper_bound({a, s});
+  if (it != by_agent_.begin() && std::prev(it)->first.first == a) return std::prev(it)->second;
+  const Pose* floor = find(floor_, a);
+  return floor != nullptr && floor->step <= s ? floor : nullptr;
+}
+
 void Mailbox::release_before(Step step) {
   constexpr AgentId kFirst = std::numeric_limits<AgentId>::min();
+  // Each agent's latest pose among those released is kept (pose_at_or_before).
+  std::map<AgentId, const Pose*> last_released;
+  for (auto it = poses_.begin(); it != poses_.end() && it->first.first < step; ++it) {
+    last_released[it->first.second] = &it->second;
+    by_agent_.erase({it->first.second, it->first.first});
+  }
+  for (const auto& [agent, pose] : last_released) floor_.insert_or_assign(agent, *pose);
   erase_below(poses_, std::make_pair(step, kFirst));
   erase_below(iterates_, std::make_tuple(step, std::numeric_limits<std::int32_t>::min(), kFirst));
   erase_below(commands_, step);

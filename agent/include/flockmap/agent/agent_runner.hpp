@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "flockmap/agent/agent_node.hpp"
@@ -81,6 +82,15 @@ class AgentRunner {
   std::uint64_t distant() const { return distant_; }
   std::uint64_t others() const { return others_; }
 
+  /// Called at every step with the agent's id, the step and the poses it read at its barrier
+  /// (its own among them), for audits of who was waited for (sim::NeighbourAudit).
+  using PoseObserver =
+      std::function<void(core::AgentId, core::Step, const std::vector<protocol::Pose>&)>;
+  void set_pose_observer(PoseObserver f) { observer_ = std::move(f); }
+  /// The distance per step that the bound of local waiting assumes (default max_speed dt).
+  /// For tests: less than the agents really move takes away what the bound rests on.
+  void set_wait_step_reach(double d) { wait_step_reach_ = d; }
+
  private:
   bool advance();
   bool advance_join();
@@ -119,6 +129,8 @@ class AgentRunner {
   std::size_t distant_now_ = 0;  ///< members skip_distant() took out of this step's wait
   std::uint64_t distant_ = 0;
   std::uint64_t others_ = 0;
+  PoseObserver observer_;
+  double wait_step_reach_ = -1.0;  ///< negative: max_speed dt
 };
 
 const char* to_string(AgentRunner::Phase p);

@@ -70,6 +70,7 @@ class DdsBus final : public protocol::Bus {
 
   const protocol::Pose* pose(core::AgentId a, core::Step s) override;
   const protocol::Pose* latest_pose(core::AgentId a) override;
+  const protocol::Pose* pose_at_or_before(core::AgentId a, core::Step s) override;
   const protocol::RoleAnnouncement* join_request(core::AgentId a) override;
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override;
   const protocol::LeaderCommand* leader_command(core::Step s) override;

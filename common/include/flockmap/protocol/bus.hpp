@@ -28,6 +28,9 @@ class Bus {
   virtual const Pose* pose(AgentId agent, Step step) = 0;
   /// The pose of `agent` with the highest step received so far (never released), or nullptr.
   virtual const Pose* latest_pose(AgentId agent) = 0;
+  /// The pose of `agent` with the highest step up to `step` received, including one of a
+  /// step already released (the latest such is kept), or nullptr. Default: none known.
+  virtual const Pose* pose_at_or_before(AgentId /*agent*/, Step /*step*/) { return nullptr; }
   virtual const Iterate* iterate(AgentId agent, Step step, int round) = 0;
   /// The command addressed to this endpoint for `step` (agents only).
   virtual const LeaderCommand* leader_command(Step step) = 0;

@@ -27,10 +27,18 @@ class Mailbox {
  public:
   enum class Put { added, repeated, conflict };
 
+  Mailbox() = default;
+  // It points into itself (by_agent_): moved, never copied.
+  Mailbox(const Mailbox&) = delete;
+  Mailbox& operator=(const Mailbox&) = delete;
+  Mailbox(Mailbox&&) = default;
+  Mailbox& operator=(Mailbox&&) = default;
+
   Put put(const Pose& m) {
     if (const Put r = insert(poses_, std::make_pair(m.step, m.agent), m); r != Put::added) {
       return r;
     }
+    by_agent_.emplace(std::make_pair(m.agent, m.step), &poses_.find({m.step, m.agent})->second);
     auto it = latest_.find(m.agent);
     if (it == latest_.end()) {
       latest_.emplace(m.agent, m);
@@ -77,6 +85,9 @@ class Mailbox {
   const Pose* pose(AgentId a, Step s) const { return find(poses_, std::make_pair(s, a)); }
   /// The pose of `a` with the highest step ever received (kept past release_before).
   const Pose* latest_pose(AgentId a) const { return find(latest_, a); }
+  /// The pose of `a` with the highest step up to `s` received (the latest one released is
+  /// kept past release_before), or nullptr.
+  const Pose* pose_at_or_before(AgentId a, Step s) const;
   const Iterate* iterate(AgentId a, Step s, int round) const {
     return find(iterates_, std::make_tuple(s, static_cast<std::int32_t>(round), a));
   }
@@ -121,6 +132,8 @@ class Mailbox {
 
   std::map<std::pair<Step, AgentId>, Pose> poses_;
   std::map<AgentId, Pose> latest_;
+  std::map<std::pair<AgentId, Step>, const Pose*> by_agent_;  ///< into poses_
+  std::map<AgentId, Pose> floor_;  ///< per agent, the latest pose released
   std::map<std::tuple<Step, std::int32_t, AgentId>, Iterate> iterates_;
   std::map<Step, LeaderCommand> commands_;
   std::map<std::pair<Step, AgentId>, RoleAnnouncement> roles_;

@@ -16,9 +16,19 @@ struct Schedule {
   int estimate_every = 1;  ///< agents publish their fused map when step % estimate_every == 0
   int rounds = 1;          ///< consensus iterations L per sensing step
   int informed = 0;        ///< how many agents the leader informs
+  /// With neighbour-only poses (LocalityPlan), an agent's pose of every beacon_every-th step
+  /// goes to everyone: where every member is, at most that many steps old. A join takes
+  /// effect just after a beacon step, so that the joiner reads the members' poses of it.
+  int beacon_every = 10;
 
   bool senses(core::Step t) const { return t % sense_every == 0; }
   bool publishes_estimate(core::Step t) const { return t % estimate_every == 0 || t == steps - 1; }
+  bool beacon(core::Step t) const { return t % beacon_every == 0; }
+  /// The first step from `t` on at which an agent may join (the one after a beacon step).
+  core::Step join_step_from(core::Step t) const {
+    const core::Step after = std::max<core::Step>(t - 1, 0);
+    return (after + beacon_every - 1) / beacon_every * beacon_every + 1;
+  }
   /// Steps at which the leader chooses informed agents (tracking starts at step 0).
   bool selects(core::Step t) const { return t == 0 && informed > 0; }
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "flockmap/protocol/locality.hpp"
 #include "flockmap/protocol/schedule.hpp"
 #include "flockmap/scenario/scenario.hpp"
 
@@ -18,6 +19,12 @@ inline protocol::Schedule make_schedule(const Scenario& s) {
   out.rounds = s.consensus_iterations;
   out.informed = s.agents.informed;
   return out;
+}
+
+/// Who receives whose poses (protocol/locality.hpp), from the same scenario.
+inline protocol::LocalityPlan make_locality(const Scenario& s) {
+  return protocol::LocalityPlan::for_swarm(s.agents.comm_range, s.agents.max_speed * s.dt,
+                                           make_schedule(s).beacon_every);
 }
 
 }  // namespace flockmap::scenario

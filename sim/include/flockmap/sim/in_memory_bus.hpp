@@ -12,6 +12,7 @@
 
 #include "flockmap/core/random.hpp"
 #include "flockmap/protocol/bus.hpp"
+#include "flockmap/protocol/locality.hpp"
 #include "flockmap/protocol/mailbox.hpp"
 
 namespace flockmap::sim {
@@ -19,6 +20,9 @@ namespace flockmap::sim {
 /// Samples published on each topic of an in-memory hub (every delivery is to every reader
 /// except leader commands, which go to their recipient only).
 struct TopicCounts {
+  /// pose_deliveries: poses that reached an agent's endpoint other than its sender's (with
+  /// locality, the ones its tiles or a beacon brought; without, every pose to every agent).
+  std::uint64_t pose_deliveries = 0, pose_rematched = 0;
   std::uint64_t pose = 0, iterate = 0, iterate_cells = 0, leader_command = 0, role = 0,
                 leader_state = 0, measurement = 0, estimate = 0;
 };
@@ -120,6 +124,19 @@ class InMemoryHub {
   /// Every sample published from now on is shown to `tap` first (nullptr: none).
   void set_tap(Tap* tap) { tap_ = tap; }
 
+  /// Neighbour-only poses (protocol/locality.hpp): an agent's pose reaches the agents whose
+  /// tiles are read around them, every agent at a beacon step or at its sender's first step
+  /// after a (re)join, and the leader and the monitor always, as over DDS. A reader that comes
+  /// to read a writer's tile (or a writer that moves into a reader's) gets the writer's last
+  /// kPoseHistory poses, as a transient-local writer sends its history to a reader it newly
+  /// matches. Without (the default) every pose goes to everyone.
+  /// @pre nothing has been published yet.
+  void set_locality(const protocol::LocalityPlan& plan);
+  const protocol::LocalityPlan& locality() const { return locality_; }
+  /// The agent's tiles (placed once it published a pose).
+  const protocol::PoseRing& ring(core::AgentId a) const { return rings_.at(static_cast<std::size_t>(a)); }
+  static constexpr std::size_t kPoseHistory = 16;  ///< as the DDS pose topic (dds/topics.hpp)
+
  private:
   class Endpoint;
   friend class Endpoint;
@@ -161,6 +178,26 @@ class InMemoryHub {
   std::unique_ptr<Endpoint> leader_, monitor_;
   TopicCounts counts_;
   Tap* tap_ = nullptr;
+  // Locality (set_locality): per agent its tiles, the step of its last pose and its writer's
+  // history; for endpoints that are not watched, which poses of the shared box each has seen
+  // and the latest of each writer it has seen.
+  using PosePtr = std::shared_ptr<const protocol::Pose>;
+  protocol::LocalityPlan locality_;
+  std::vector<protocol::PoseRing> rings_;
+  std::vector<core::Step> last_pose_step_;
+  std::vector<std::deque<PosePtr>> history_;
+  // The poses one agent's endpoint has been delivered, by writer and step; release keeps the
+  // latest of each writer below the released step (as Mailbox does).
+  struct SeenPoses {
+    std::vector<std::map<core::Step, PosePtr>> by_writer;
+    const protocol::Pose* pose(core::AgentId a, core::Step s) const;
+    const protocol::Pose* latest(core::AgentId a) const;
+    const protocol::Pose* at_or_before(core::AgentId a, core::Step s) const;
+    void release_before(core::Step step);
+  };
+  std::vector<SeenPoses> seen_;  ///< per agent endpoint that is not watched
+  void publish_local(core::AgentId from, const protocol::Pose& m);
+  void deliver_pose(core::AgentId from, int to, const PosePtr& m);
   std::unique_ptr<core::Rng> jitter_;
   std::vector<std::function<void()>> pending_;
 

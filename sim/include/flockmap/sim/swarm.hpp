@@ -63,6 +63,14 @@ class InProcessSwarm {
   /// Gives the swarm a fault (before run()). Throws std::invalid_argument for an agent that
   /// is not there (or, for a join, that is already there).
   void add_fault(const Fault& f);
+  /// Which agents receive whose poses (default: scenario::make_locality; a plan that is not
+  /// enabled: every agent every pose).
+  /// @pre before run().
+  void set_locality(const protocol::LocalityPlan& plan) { hub_.set_locality(plan); }
+  /// Every agent's runner, and every joiner's, reports the poses it reads at its barriers.
+  void observe_poses(const agent::AgentRunner::PoseObserver& f);
+  /// The distance per step every agent's wait bound assumes (AgentRunner::set_wait_step_reach).
+  void set_wait_step_reach(double d);
   /// Passes of the swarm before every endpoint suspects a stopped agent (default 20).
   void set_detect_passes(int passes) { hub_.set_detect_passes(passes); }
 
@@ -119,6 +127,9 @@ class InProcessSwarm {
   std::unique_ptr<monitor::MonitorNode> monitor_node_;
   std::unique_ptr<monitor::MonitorRunner> monitor_runner_;
   std::unique_ptr<core::Rng> shuffle_;
+  agent::AgentRunner::PoseObserver pose_observer_;
+  double wait_step_reach_ = -1.0;
+  void configure(agent::AgentRunner& r) const;
 };
 
 /// What `flockmap sim` reports.
