@@ -36,28 +36,45 @@ days=${FLOCKMAP_CERT_DAYS:-365}
 before=${FLOCKMAP_CERT_DAYS_BEFORE:-0}
 
 topic() { echo "<topic>flockmap/$1</topic>"; }
-# rule KIND PARTITION TOPIC...: a <publish> or <subscribe> rule
+# rule KIND "PARTITION..." TOPIC...: a <publish> or <subscribe> rule (every partition of a
+# writer or reader must be among the rule's)
 rule() {
-  local kind=$1 partition=$2
+  local kind=$1 p parts
+  read -ra parts <<<"$2"  # no glob expansion of tile/*
   shift 2
   echo "      <$kind><topics>"
   for t in "$@"; do echo "        $(topic "$t")"; done
-  echo "      </topics><partitions><partition>$partition</partition></partitions></$kind>"
+  echo -n "      </topics><partitions>"
+  for p in "${parts[@]}"; do echo -n "<partition>$p</partition>"; done
+  echo "</partitions></$kind>"
 }
 
-# The grant of NAME: each role writes only in the partition of its own name, and reads all.
+allow() {  # the start of an allow_rule
+  echo "      <allow_rule>"
+  echo "        <domains><id_range><min>0</min><max>232</max></id_range></domains>"
+}
+
+# The grant of NAME: each role writes only in the partition of its own name (an agent's poses
+# also in tile and beacon partitions, beside it), and reads all.
 grant() {
   local name=$1 from=$2 to=$3
   cat <<EOF
     <grant name="$name">
       <subject_name>CN=$name</subject_name>
       <validity><not_before>$from</not_before><not_after>$to</not_after></validity>
-      <allow_rule>
-        <domains><id_range><min>0</min><max>232</max></id_range></domains>
 EOF
+  allow
   case $name in
     flockmap-agent-*)
-      rule publish "$name" pose track consensus role measurement estimate config
+      # Poses also in the tiles and the beacons (neighbour-only poses, docs/LOCALITY.md): the
+      # sender's id is still the one partition of its own name that its writer is in. A rule
+      # of their own: Fast DDS 2.9 checks each partition of a writer against every publish
+      # rule of an allow_rule, whatever its topics (measured: in one allow_rule, agent 2
+      # could create a consensus writer in partitions flockmap-agent-2 and tile/0/0).
+      rule publish "$name tile/* beacon" pose
+      echo "      </allow_rule>"
+      allow
+      rule publish "$name" track consensus role measurement estimate config
       rule subscribe "*" pose consensus role leader config map ;;  # map: keep_for_monitor
     flockmap-leader)
       rule publish "$name" leader leader_state config

@@ -108,8 +108,9 @@ for name in flockmap-agent-3 flockmap-leader flockmap-monitor; do impostor "$nam
 tool=$!
 "$mapsub" "$domain" 8 0 >"$work/no-cert-tool.out" 2>"$work/no-cert-tool.err" &
 no_cert_tool=$!
-# Agent 2's certificate, in its own partition, writing poses that say they are agent 3's.
-"$swriter" "$domain" "$certs" flockmap-agent-2 write flockmap/pose flockmap-agent-2 6 3 >"$work/forger.out" 2>&1 &
+# Agent 2's certificate, in its own partition, writing poses that say they are agent 3's, where
+# every agent reads them (the beacons: neighbour-only poses, docs/LOCALITY.md).
+"$swriter" "$domain" "$certs" flockmap-agent-2 write flockmap/pose flockmap-agent-2,beacon 6 3 >"$work/forger.out" 2>&1 &
 forger=$!
 cleanup_pids+=($tool $no_cert_tool $forger)
 # can NAME write|read TOPIC PARTITION: what the certificate of NAME may create
@@ -120,6 +121,12 @@ check "nor in every partition ($(can flockmap-agent-2 write pose '*'))" \
   test "$(can flockmap-agent-2 write pose '*')" = refused
 check "it can in its own (the control: $(can flockmap-agent-2 write pose flockmap-agent-2))" \
   test "$(can flockmap-agent-2 write pose flockmap-agent-2)" = created
+check "and beside it in a tile ($(can flockmap-agent-2 write pose flockmap-agent-2,tile/3/-4))" \
+  test "$(can flockmap-agent-2 write pose flockmap-agent-2,tile/3/-4)" = created
+check "but not beside agent 3's ($(can flockmap-agent-2 write pose flockmap-agent-3,beacon))" \
+  test "$(can flockmap-agent-2 write pose flockmap-agent-3,beacon)" = refused
+check "nor its other topics in a tile ($(can flockmap-agent-2 write consensus flockmap-agent-2,tile/0/0))" \
+  test "$(can flockmap-agent-2 write consensus flockmap-agent-2,tile/0/0)" = refused
 check "it cannot write the leader's commands ($(can flockmap-agent-2 write leader flockmap-leader))" \
   test "$(can flockmap-agent-2 write leader flockmap-leader)" = refused
 check "nor the map ($(can flockmap-agent-2 write map flockmap-monitor))" \

@@ -13,6 +13,7 @@
 #include <exception>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -54,12 +55,24 @@ TopicDataType* type_of(const std::string& topic) {
   return nullptr;
 }
 
+// PARTITION may list several, separated by commas.
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t from = 0;
+  for (std::size_t comma; (comma = list.find(',', from)) != std::string::npos; from = comma + 1) {
+    out.push_back(list.substr(from, comma - from));
+  }
+  out.push_back(list.substr(from));
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 7 && argc != 9) {
     std::fprintf(stderr,
-                 "usage: secure_writer DOMAIN DIR NAME write|read TOPIC PARTITION [SECONDS AGENT]\n");
+                 "usage: secure_writer DOMAIN DIR NAME write|read TOPIC PARTITION[,PARTITION...] "
+                 "[SECONDS AGENT]\n");
     return 2;
   }
   const std::string mode = argv[4], topic_name = argv[5], partition = argv[6];
@@ -91,7 +104,7 @@ int main(int argc, char** argv) {
   DataWriter* writer = nullptr;
   if (mode == "write") {
     PublisherQos pq = PUBLISHER_QOS_DEFAULT;
-    pq.partition().push_back(partition.c_str());
+    for (const std::string& name : split(partition)) pq.partition().push_back(name.c_str());
     Publisher* pub = p->create_publisher(pq);
     DataWriterQos wq = DATAWRITER_QOS_DEFAULT;
     wq.reliability().kind = RELIABLE_RELIABILITY_QOS;
@@ -102,7 +115,7 @@ int main(int argc, char** argv) {
     created = writer != nullptr;
   } else {
     SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
-    sq.partition().push_back(partition.c_str());
+    for (const std::string& name : split(partition)) sq.partition().push_back(name.c_str());
     Subscriber* sub = p->create_subscriber(sq);
     created = sub != nullptr && sub->create_datareader(topic, DATAREADER_QOS_DEFAULT) != nullptr;
   }

@@ -250,6 +250,63 @@ void DdsBus::Impl::add_writer(const std::string& topic_name) {
   writers_[topic_name] = w;
 }
 
+namespace {
+// What a publisher or subscriber of this process is in: `names`, and under --secure the
+// partition of its own name first (what access control binds to the certificate).
+fdds::PartitionQosPolicy partitions(const std::string* own, const std::vector<std::string>& names) {
+  fdds::PartitionQosPolicy p;
+  if (own != nullptr) p.push_back(own->c_str());
+  for (const std::string& n : names) p.push_back(n.c_str());
+  return p;
+}
+}  // namespace
+
+fdds::Subscriber* DdsBus::Impl::add_tile_endpoints() {
+  const std::string* own = secure_ ? &own_name_ : nullptr;
+  fdds::PublisherQos tiles = fdds::PUBLISHER_QOS_DEFAULT;
+  // No tile yet: a partition no one reads, until the first pose (move_tiles).
+  tiles.partition() = partitions(own, {"tile/none"});
+  fdds::PublisherQos beacons = fdds::PUBLISHER_QOS_DEFAULT;
+  beacons.partition() = partitions(own, {kBeaconPartition});
+  fdds::SubscriberQos reads = fdds::SUBSCRIBER_QOS_DEFAULT;
+  reads.partition() = partitions(nullptr, {kBeaconPartition});
+  tile_publisher_ = participant_->create_publisher(tiles);
+  fdds::Publisher* beacon_publisher = participant_->create_publisher(beacons);
+  tile_subscriber_ = participant_->create_subscriber(reads);
+  if (tile_publisher_ == nullptr || beacon_publisher == nullptr || tile_subscriber_ == nullptr) {
+    throw std::runtime_error("could not create the DDS publishers and subscriber of the tiles");
+  }
+  const QosPlan plan = qos_plan(kPoseTopic, bus_.limits_);
+  fdds::DataWriter* w = tile_publisher_->create_datawriter(
+      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents));
+  fdds::DataWriter* b = beacon_publisher->create_datawriter(
+      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents));
+  if (w == nullptr || b == nullptr) throw std::runtime_error("could not create the DDS pose writers");
+  writers_[kPoseTopic] = w;
+  writers_[kPoseBeacon] = b;
+  return tile_subscriber_;
+}
+
+void DdsBus::Impl::move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around) {
+  if (tile != nullptr) {
+    fdds::PublisherQos q = tile_publisher_->get_qos();
+    q.partition() = partitions(secure_ ? &own_name_ : nullptr, {protocol::partition_of(*tile)});
+    if (tile_publisher_->set_qos(q) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("could not move the pose writer to " + protocol::partition_of(*tile));
+    }
+  }
+  if (around != nullptr) {
+    std::vector<std::string> names{kBeaconPartition};
+    for (const protocol::Tile& t : *around) names.push_back(protocol::partition_of(t));
+    fdds::SubscriberQos q = tile_subscriber_->get_qos();
+    q.partition() = partitions(nullptr, names);
+    if (tile_subscriber_->set_qos(q) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("could not move the pose reader onto " +
+                               std::to_string(around->size()) + " tiles");
+    }
+  }
+}
+
 void DdsBus::Impl::renew_endpoints() {
   // How many peers each endpoint had: the new ones are awaited until they have as many (or
   // 3 s passed), since a peer writer keeps only its last few samples for a reader that
@@ -268,13 +325,15 @@ void DdsBus::Impl::renew_endpoints() {
   for (auto& [name, w] : writers_) {
     const fdds::DataWriterQos qos = w->get_qos();
     fdds::Topic* t = w->get_topic();
-    publisher_->delete_datawriter(w);
-    w = publisher_->create_datawriter(t, qos);
+    fdds::Publisher* publisher = const_cast<fdds::Publisher*>(w->get_publisher());
+    publisher->delete_datawriter(w);
+    w = publisher->create_datawriter(t, qos);
     if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + name + " again");
   }
   for (auto& r : readers_) {
-    subscriber_->delete_datareader(r.reader);
-    r.reader = subscriber_->create_datareader(r.description, r.qos, r.listener,
+    fdds::Subscriber* subscriber = const_cast<fdds::Subscriber*>(r.reader->get_subscriber());
+    subscriber->delete_datareader(r.reader);
+    r.reader = subscriber->create_datareader(r.description, r.qos, r.listener,
                                               fdds::StatusMask::data_available());
     if (r.reader == nullptr) throw std::runtime_error("could not create a DDS reader again");
   }

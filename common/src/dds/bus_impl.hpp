@@ -307,14 +307,25 @@ class DdsBus::Impl {
   fdds::Topic* topic(const std::string& name);
   template <class Wire>
   void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
-                  Convert<Wire> convert);
+                  Convert<Wire> convert, fdds::Subscriber* subscriber = nullptr);
   void add_writer(const std::string& topic_name);
+  /// Neighbour-only poses (Limits::locality): an agent's pose writer on a publisher of its
+  /// own whose partition is its tile, its beacon writer (kPoseBeacon) in kBeaconPartition,
+  /// and the subscriber for its pose reader (tiles around it, and the beacons). The
+  /// partitions are set by move_tiles() once the agent knows where it is.
+  fdds::Subscriber* add_tile_endpoints();
+  /// The agent moved to other tiles (PoseRing::update): its pose writer into `tile`, its
+  /// pose reader onto `around`. Fast DDS announces the change and matches again; a newly
+  /// matched writer sends its history (transient local).
+  void move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
 
   DdsBus& bus_;
   ParticipantListener participant_listener_;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
+  fdds::Publisher* tile_publisher_ = nullptr;  ///< with locality: the pose writer's
+  fdds::Subscriber* tile_subscriber_ = nullptr;  ///< with locality: the pose reader's
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::DataWriter*> writers_;
   std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners_;
@@ -353,11 +364,12 @@ class DdsBus::Impl {
 
 template <class Wire>
 void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescription* description,
-                              Convert<Wire> convert) {
+                              Convert<Wire> convert, fdds::Subscriber* subscriber) {
   auto listener = std::make_unique<Reader<Wire>>(*this, topic_name, std::move(convert));
+  if (subscriber == nullptr) subscriber = subscriber_;
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
   const fdds::DataReaderQos qos = reader_qos(plan, largest_sample_bytes<Wire>(bus_.limits_));
-  fdds::DataReader* r = subscriber_->create_datareader(description, qos, listener.get(),
+  fdds::DataReader* r = subscriber->create_datareader(description, qos, listener.get(),
                                                        fdds::StatusMask::data_available());
   if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);
   readers_.push_back({description, qos, listener.get(), r});

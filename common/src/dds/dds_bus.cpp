@@ -62,7 +62,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       lease_seconds_(options.lease_seconds),
       peers_(role == Role::agent ? id : -1, limits.agents, limits.steps) {
   // Every counter exists before the first reader does (deliver() looks them up).
-  for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
+  for (const char* t : {kPoseTopic, kPoseBeacon, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
                         kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic,
                         kConfigTopic}) {
     counters_[t];
@@ -86,7 +86,7 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
   // A pose of agent a at step s came (alone or in a track): how far it got.
   auto heard_pose = [this](core::AgentId a, core::Step s) { peers_.progressed(a, s, -1); };
 
-  auto pose_reader = [&]() {
+  auto pose_reader = [&](fdds::Subscriber* subscriber) {
     io.add_reader<wire::Pose>(
         kPoseTopic, io.topics_.at(kPoseTopic),
         checked<protocol::Pose, wire::Pose>(
@@ -94,7 +94,8 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
               if (!from_agent(m.agent, sender)) return std::string("wrong sender");
               heard_pose(m.agent, m.step);
               return put(std::move(m));
-            }));
+            }),
+        subscriber);
   };
 
   // Poses in tracks, a few steps at a time: what the leader and the monitor read, so that
@@ -141,11 +142,16 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
 
   switch (role) {
     case Role::agent: {
-      for (const char* t : {kPoseTopic, kTrackTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic,
+      for (const char* t : {kTrackTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic,
                             kEstimateTopic}) {
         io.add_writer(t);
       }
-      pose_reader();
+      if (limits_.locality.enabled()) {
+        pose_reader(io.add_tile_endpoints());
+      } else {
+        io.add_writer(kPoseTopic);
+        pose_reader(nullptr);
+      }
       // Only the iterates that name this agent, filtered by their writers.
       fdds::ContentFilteredTopic* named = io.participant_->create_contentfilteredtopic(
           std::string(kConsensusTopic) + "/" + participant_name(Role::agent, id),
@@ -384,7 +390,21 @@ void DdsBus::publish(const protocol::Pose& m) {
   if (m.step > own_pose_step_.load(std::memory_order_relaxed)) {
     own_pose_step_.store(m.step, std::memory_order_release);  // before it is sent (flush)
   }
-  post(kPoseTopic, m, true);
+  if (role_ == Role::agent && limits_.locality.enabled()) {
+    // Neighbour-only poses: into the tile, or to everyone (protocol/locality.hpp).
+    const protocol::PoseRing::Change moved = ring_.update(m.q);
+    if (moved.writer || moved.reader) {
+      outbox_.emplace_back([this, moved, tile = ring_.writer_tile(), around = ring_.reader_tiles()] {
+        impl_->move_tiles(moved.writer ? &tile : nullptr, moved.reader ? &around : nullptr);
+      });
+    }
+    const bool to_all = protocol::to_everyone(limits_.locality, m.step, last_pose_step_,
+                                              !m.changes.empty() || !m.handovers.empty());
+    last_pose_step_ = m.step;
+    post(to_all ? kPoseBeacon : kPoseTopic, m, true);
+  } else {
+    post(kPoseTopic, m, true);
+  }
   // And, every few steps, the poses since the last track, for the monitor (see PoseTrack).
   // A track holds consecutive steps: an agent that rejoins further on starts a new one.
   if (!track_.empty() && m.step != track_.back().step + 1) {

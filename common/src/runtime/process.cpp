@@ -53,6 +53,7 @@ dds::Limits limits_of(const scenario::Scenario& s) {
   l.steps = schedule.steps;
   l.track_every = schedule.estimate_every;
   l.sense_every = schedule.sense_every;
+  l.locality = scenario::make_locality(s);
   dds::set_physical_bounds(l, s.agents.sensing_range, s.consensus.c_v,
                            s.consensus.design == core::WeightDesign::ratio);
   return l;

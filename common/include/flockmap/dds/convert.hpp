@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "flockmap.h"  // generated from idl/flockmap.idl
+#include "flockmap/protocol/locality.hpp"
 #include "flockmap/protocol/messages.hpp"
 
 /// Conversion between the wire types (IDL) and the protocol structs, with the checks a
@@ -20,6 +21,10 @@ struct Limits {
   core::Step steps = 0;  ///< steps 0 .. steps-1
   int track_every = 1;   ///< agents send a PoseTrack every this many steps (its longest)
   int sense_every = 1;   ///< agents send a measurement every this many steps
+  /// Who receives whose poses (protocol/locality.hpp): an agent's pose writer is in the
+  /// partition of its tile, its beacon writer in "beacon", and its pose reader in the tiles
+  /// around it and "beacon". Not enabled: one writer and reader in the default partition.
+  protocol::LocalityPlan locality;
 
   /// What physics and the scenario allow (docs/FAULT_MODEL.md). Empty `sensing_range`: not
   /// checked (a tool that knows no scenario).

@@ -197,6 +197,8 @@ class DdsBus final : public protocol::Bus {
   core::Step monitor_step_ = -1;
   bool map_read_ = false;
   protocol::Mailbox mailbox_;
+  protocol::PoseRing ring_{limits_.locality};  ///< this agent's tiles (Limits::locality)
+  core::Step last_pose_step_ = -2;
   bool renew_ = false;
   std::optional<std::pair<std::string, std::uint32_t>> leader_config_;
   std::map<std::string, TopicCounters> counters_;

@@ -9,6 +9,10 @@
 namespace flockmap::dds {
 
 inline constexpr const char* kPoseTopic = "flockmap/pose";
+/// Not a topic: the key of an agent's second writer of kPoseTopic, the one in partition
+/// kBeaconPartition (its counters in --stats are this name's).
+inline constexpr const char* kPoseBeacon = "flockmap/pose (beacon)";
+inline constexpr const char* kBeaconPartition = "beacon";
 inline constexpr const char* kTrackTopic = "flockmap/track";
 inline constexpr const char* kConsensusTopic = "flockmap/consensus";
 inline constexpr const char* kLeaderTopic = "flockmap/leader";
@@ -48,7 +52,7 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
   const int instances = 2 * l.agents + 32;
   QosPlan p;
   p.reader_instances = instances;
-  if (topic == kPoseTopic) {
+  if (topic == kPoseTopic || topic == kPoseBeacon) {
     p.depth = 16;  // agents and leader keep within a step of each other; a tool gets 16
   } else if (topic == kTrackTopic) {
     // The monitor may be monitor_lag() steps behind; a restarted one catches up from here.

@@ -49,6 +49,15 @@ struct LocalityPlan {
   static LocalityPlan for_swarm(double r, double d, int beacon_every);
 };
 
+/// Whether an agent's pose of `step` goes to everyone: at a beacon step, at its first pose
+/// after a gap (`previous`, its pose before, is not of step - 1: a start or a rejoin, and no
+/// one may know where it is), and while it announces a membership change or a handover still
+/// to take effect (all must agree on those; they are rare, and a fault-free run has none).
+inline bool to_everyone(const LocalityPlan& plan, core::Step step, core::Step previous,
+                        bool announces) {
+  return plan.beacon(step) || previous != step - 1 || announces;
+}
+
 /// Tile of a point.
 Tile tile_of(const LocalityPlan& plan, core::Vec2 q);
 
