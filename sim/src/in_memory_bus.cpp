@@ -295,12 +295,8 @@ void InMemoryHub::publish_local(core::AgentId from, const protocol::Pose& m) {
   auto& history = history_[f];
   history.push_back(pose);
   if (history.size() > kPoseHistory) history.pop_front();
-  // To everyone at a beacon step, at the first pose after a gap (a start or a rejoin: no one
-  // may know where the sender is), and while it carries a membership change or a handover
-  // still to take effect (all must agree on those, as before: they are rare, and a fault-free
-  // run has none).
-  const bool to_all = locality_.beacon(m.step) || last_pose_step_[f] != m.step - 1 ||
-                      !m.changes.empty() || !m.handovers.empty();
+  const bool to_all = protocol::to_everyone(locality_, m.step, last_pose_step_[f],
+                                            !m.changes.empty() || !m.handovers.empty());
   last_pose_step_[f] = m.step;
   deliver_pose(from, kObserver, pose);
   for (core::AgentId e = 0; e < capacity_; ++e) {
