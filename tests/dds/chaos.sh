@@ -26,6 +26,9 @@ track_rejected=$(json "$work/run/metrics.json" "m['dds_topics']['flockmap/track'
 check "the monitor rejected the hostile pose tracks ($track_rejected)" test "$track_rejected" -gt 0
 agent_rejected=$(json "$work/run/logs/agent-0.stats.json" "sum(t['rejected'] for t in m['topics'].values())")
 check "agent 0 counted the hostile samples it rejected ($agent_rejected)" test "$agent_rejected" -gt 0
+pose_rejected=$(json "$work/run/logs/agent-0.stats.json" "m['topics']['flockmap/pose']['rejected']")
+check "agent 0 rejected hostile poses, written where the agents read them ($pose_rejected)" \
+  test "$pose_rejected" -gt 0
 check "no agent was lost" test "$(json "$work/run/metrics.json" "m['drops']")" = 0
 # Every far step the hostile publisher sends is a new number; the log says so a few times per
 # kind of reason, not once per number (it grew without bound, as did the table behind it).

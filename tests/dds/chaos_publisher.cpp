@@ -20,6 +20,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include "flockmap/dds/participant.hpp"
@@ -68,7 +69,11 @@ int main(int argc, char** argv) {
   }
   DomainParticipant* p =
       flockmap::dds::create_participant(o, argc == 7 ? argv[5] : "flockmap-chaos", nullptr);
-  Publisher* pub = p->create_publisher(PUBLISHER_QOS_DEFAULT);
+  // In the default partition, where most topics are read, and in the agents' pose partitions
+  // (the beacons every agent reads, and every tile): a hostile peer is not bound to any.
+  PublisherQos pq = PUBLISHER_QOS_DEFAULT;
+  for (const char* partition : {"", "beacon", "tile/*"}) pq.partition().push_back(partition);
+  Publisher* pub = p->create_publisher(pq);
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
