@@ -86,6 +86,7 @@ flockmap_add_dds_test(dds_kill_monitor kill_monitor.sh 22)
 flockmap_add_dds_test(dds_monitor_after_agents monitor_after_agents.sh 23)
 flockmap_add_dds_test(dds_squatter squatter.sh 24 $<TARGET_FILE:chaos_publisher>)
 flockmap_add_dds_test(dds_flood flood.sh 25 $<TARGET_FILE:flood_publisher>)
+flockmap_add_dds_test(dds_tiles tiles.sh 26)
 
 # The compose swarm (docker/compose.yaml): monitor, leader and 3 agents in containers of the
 # prebuilt image (scripts/images.sh; scripts/test.sh builds it before ctest), peers then a

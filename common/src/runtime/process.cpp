@@ -108,6 +108,8 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
     j["speed_clamps"] = stats.speed_clamps;
     j["poses_not_waited_for"] = stats.poses_not_waited_for;
     j["member_poses"] = stats.member_poses;
+    j["tile_moves"] = {{"writer", bus.tiles().writer_moves()},
+                       {"reader", bus.tiles().reader_moves()}};
   }
   nlohmann::json lost = nlohmann::json::array();
   for (const auto& [agent, reason] : bus.losses())

@@ -156,6 +156,8 @@ class DdsBus final : public protocol::Bus {
   /// How many times this process's writers evaluated a content filter (one per sample and
   /// filtering reader matched): what writer-side filtering costs the sender.
   std::uint64_t filter_evaluations() const;
+  /// This agent's tiles (neighbour-only poses: Limits::locality), how often they moved.
+  const protocol::PoseRing& tiles() const { return ring_; }
   Role role() const { return role_; }
   core::AgentId id() const { return id_; }
 
