@@ -3,8 +3,9 @@
 # run (old and new alternate, so machine drift hits both): for each agent count, `flockmap run`
 # of the paper scenario shortened to STEPS and to STEPS/10 steps; the marginal cost per
 # lock-step round (difference of wall times over difference of rounds), the consensus samples
-# the agents received per sensing round, and the writers' filter evaluations. Medians of
-# REPEATS runs. Measures and prints; asserts nothing.
+# the agents received per sensing round, and the writers' filter evaluations; the poses the
+# agents received and their CPU time (every thread) per agent-step. Medians of REPEATS runs.
+# Measures and prints; asserts nothing.
 #
 # Every process here creates DDS participants: run it inside a private network namespace
 #   scripts/netns-run bench/ab_delivery.sh OLD_BIN_DIR NEW_BIN_DIR [-n "7 20"] [-s STEPS] [-k REPEATS]
@@ -54,16 +55,18 @@ for n in $counts; do
 import json, os, sys
 which, n, s, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 m = json.load(open(os.path.join(out, "metrics.json")))
-received = sent = evaluations = 0
+received = sent = evaluations = poses = cpu = 0
 for f in os.listdir(os.path.join(out, "logs")):
     if f.startswith("agent-") and f.endswith(".stats.json"):
         j = json.load(open(os.path.join(out, "logs", f)))
         received += j["topics"]["flockmap/consensus"]["received"]
         sent += j["topics"]["flockmap/consensus"]["sent"]
+        poses += j["topics"]["flockmap/pose"]["received"]
         evaluations += j.get("filter_evaluations", 0)
+        cpu += j.get("cpu_seconds", 0.0)
 print(json.dumps({"which": which, "n": n, "steps": s, "wall": m["wall_seconds"],
                   "received": received, "sent": sent, "evaluations": evaluations,
-                  "mean_neighbours": m["mean_neighbours"]}))
+                  "poses": poses, "cpu": cpu, "mean_neighbours": m["mean_neighbours"]}))
 PY
       done
       echo "# $n agents, repeat $k, $which: done ($(cut -d' ' -f1 /proc/loadavg) load)"
@@ -78,7 +81,7 @@ steps = int(sys.argv[2])
 # (paper.yaml: sense_every 10, 20 iterations).
 def rounds(s): return s + (s + 9) // 10 * 20
 print(f"{'agents':>6} {'build':>5} {'ms/round':>9} {'recv/sent':>9} {'of all-to-all':>13} "
-      f"{'filter evals/sent':>17} {'mean nbrs':>9}")
+      f"{'filter evals/sent':>17} {'mean nbrs':>9} {'poses/agent-step':>16} {'cpu ms/agent-step':>17}")
 for n in sorted({r["n"] for r in rows}):
     for which in ("old", "new"):
         long = [r for r in rows if r["n"] == n and r["which"] == which and r["steps"] == steps]
@@ -88,6 +91,8 @@ for n in sorted({r["n"] for r in rows}):
         a = long[0]
         print(f"{n:>6} {which:>5} {statistics.median(marg):>9.2f} {a['received'] / a['sent']:>9.2f} "
               f"{a['received'] / (a['sent'] * (n - 1)):>13.2f} {a['evaluations'] / a['sent']:>17.2f} "
-              f"{a['mean_neighbours']:>9.2f}   (ms/round of each run: "
+              f"{a['mean_neighbours']:>9.2f} {a['poses'] / (n * steps):>16.2f} "
+              f"{statistics.median(1000 * r['cpu'] / (n * steps) for r in long):>17.3f}"
+              f"   (ms/round of each run: "
               f"{', '.join(f'{x:.2f}' for x in marg)})")
 PY
