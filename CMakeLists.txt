@@ -60,6 +60,7 @@ add_subdirectory(sim)
 add_subdirectory(plot)
 add_subdirectory(app)
 add_subdirectory(tools)
+add_subdirectory(ros2)  # flockmap-monitor --ros2: the ROS 2 message types (ros2/README.md)
 
 if(FLOCKMAP_BUILD_TESTS)
   enable_testing()

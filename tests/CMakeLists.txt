@@ -153,3 +153,22 @@ if(FLOCKMAP_SANITIZE STREQUAL "thread")
   set_tests_properties(${FLOCKMAP_TSAN_TESTS} PROPERTIES TIMEOUT 600)
   set_tests_properties(dds_run_vs_sim PROPERTIES ENVIRONMENT "FLOCKMAP_TEST_DDS_ARGS=--lease 20")
 endif()
+
+# ROS 2 (flockmap-monitor --ros2, ros2/README.md): the bytes of each message against its field
+# layout written out by hand (test_ros2_cdr); the IDL post-processor's type names against a
+# golden list and its refusals (ros2_idl_fixup); readers built with Cyclone DDS from that IDL
+# receiving each topic by its ROS 2 name and type beside a swarm, checked against map.csv and
+# trajectories.csv (dds_ros2_topics; without Cyclone DDS the reader is not built and it fails,
+# saying so).
+flockmap_add_test(test_ros2_cdr ros2/test_ros2_cdr.cpp flockmap::ros2)
+add_test(NAME ros2_idl_fixup
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2/idl_fixup.sh ${PROJECT_SOURCE_DIR}
+                 ${FLOCKMAP_ROS2_TYPE_NAMES})
+set_tests_properties(ros2_idl_fixup PROPERTIES TIMEOUT 120 LABELS unit)
+if(FLOCKMAP_CYCLONE_ROS2_READER_BUILT)
+  set(FLOCKMAP_CYCLONE_ROS2_READER $<TARGET_FILE:flockmap-cyclone-ros2-reader>)
+else()
+  set(FLOCKMAP_CYCLONE_ROS2_READER ${CMAKE_BINARY_DIR}/bin/flockmap-cyclone-ros2-reader)
+endif()
+flockmap_add_dds_test(dds_ros2_topics ros2_topics.sh 90 ${FLOCKMAP_CYCLONE_ROS2_READER})
+set_property(TEST dds_ros2_topics APPEND PROPERTY LABELS interop)

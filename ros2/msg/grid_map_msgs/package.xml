@@ -1,0 +1,14 @@
+<?xml version="1.0"?>
+<!-- Only what rosidl needs to translate this package's messages into IDL (ros2/CMakeLists.txt):
+     flockmap's copy of the ROS 2 package's interface, for the types that
+     flockmap-monitor --ros2 publishes. Field names and types are those of ROS 2 Humble's
+     grid_map_msgs (ros2/README.md). -->
+<package format="3">
+  <name>grid_map_msgs</name>
+  <version>0.0.0</version>
+  <description>grid_map_msgs/GridMap (ANYbotics grid_map, ROS 2 branch), as flockmap publishes it</description>
+  <maintainer email="flockmap@localhost">flockmap</maintainer>
+  <license>BSD-3-Clause</license>
+  <depend>geometry_msgs</depend>
+  <depend>std_msgs</depend>
+</package>

@@ -1,0 +1,13 @@
+<?xml version="1.0"?>
+<!-- Only what rosidl needs to translate this package's messages into IDL (ros2/CMakeLists.txt):
+     flockmap's copy of the ROS 2 package's interface, for the types that
+     flockmap-monitor --ros2 publishes. Field names and types are those of ROS 2 Humble's
+     std_msgs (ros2/README.md). -->
+<package format="3">
+  <name>std_msgs</name>
+  <version>0.0.0</version>
+  <description>ROS 2 std_msgs Header and Float32MultiArray, as flockmap publishes them</description>
+  <maintainer email="flockmap@localhost">flockmap</maintainer>
+  <license>Apache-2.0</license>
+  <depend>builtin_interfaces</depend>
+</package>
