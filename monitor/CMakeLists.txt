@@ -51,5 +51,6 @@ target_link_libraries(flockmap_live_view
 add_library(flockmap::live_view ALIAS flockmap_live_view)
 
 add_executable(flockmap-monitor src/main.cpp)
-target_link_libraries(flockmap-monitor PRIVATE flockmap::monitor_node flockmap::live_view flockmap::runtime flockmap::warnings)
+target_link_libraries(flockmap-monitor PRIVATE flockmap::monitor_node flockmap::live_view flockmap::runtime
+                                               flockmap::ros2 flockmap::warnings)
 install(TARGETS flockmap-monitor RUNTIME DESTINATION bin)

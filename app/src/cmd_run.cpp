@@ -49,6 +49,7 @@ struct RunOptions {
   DdsCliOptions dds;
   std::string out;
   std::string http;
+  bool ros2 = false;
   bool quiet = false;
   bool no_plots = false;
 };
@@ -246,6 +247,11 @@ void make_throwaway_certificates(const fs::path& dir, int agents, bool quiet) {
 int run_swarm(const RunOptions& given) {
   RunOptions o = given;
   const scenario::Scenario s = resolve_scenario(o.scenario);
+  if (o.ros2 && !o.dds.secure.empty()) {
+    throw scenario::ScenarioError("command line", "--ros2",
+                                  "cannot be combined with --secure: the ROS 2 topics would need "
+                                  "a certificate and permissions of their own (SROS 2)");
+  }
   const bool auto_secure = o.dds.secure == "auto";
   if (auto_secure) o.dds.secure.clear();
   const dds::DdsOptions dds_options = to_dds_options(o.dds, s);  // validates the DDS options
@@ -311,6 +317,7 @@ int run_swarm(const RunOptions& given) {
   };
   std::vector<std::string> monitor_extra = {"--out", out.string()};
   if (!o.http.empty()) monitor_extra.insert(monitor_extra.end(), {"--http", o.http});
+  if (o.ros2) monitor_extra.push_back("--ros2");
   children.push_back({"monitor",
                       spawn(args({(bin / "flockmap-monitor").string()}, monitor_extra),
                             logs / "monitor.log", pipe_fds[1]),
@@ -633,6 +640,9 @@ Action add_run_command(CLI::App& app) {
   add_dds_options(*run, opts->dds);
   run->add_option("--out", opts->out, "results folder (default: results/NAME-run-TIMESTAMP)");
   run->add_option("--http", opts->http, "serve the monitor's live view at ADDR:PORT");
+  run->add_flag("--ros2", opts->ros2,
+                "the monitor also publishes the map and the poses as ROS 2 topics "
+                "(flockmap-monitor --ros2; ros2/README.md)");
   run->add_flag("--quiet", opts->quiet, "print nothing but errors");
   run->add_flag("--no-plots", opts->no_plots,
                 "do not draw the pictures (flockmap plot DIR draws them later)");

@@ -14,11 +14,34 @@
 #include "flockmap/monitor/live_view.hpp"
 #include "flockmap/monitor/monitor_runner.hpp"
 #include "flockmap/monitor/results.hpp"
+#include "flockmap/ros2/publisher.hpp"
 #include "flockmap/scenario/schedule.hpp"
 
 namespace {
 
 using namespace flockmap;
+
+// The global map as flockmap/map carries it.
+wire::GlobalMap global_map_sample(const monitor::MonitorNode& node,
+                                  const protocol::Schedule& schedule,
+                                  const monitor::SeriesRow& row) {
+  const auto& g = node.grid();
+  const auto& map = node.global_map();
+  wire::GlobalMap m;
+  m.version(wire::PROTOCOL_VERSION);
+  m.step(row.step);
+  m.steps(schedule.steps);
+  m.x_min(g.x_min());
+  m.y_min(g.y_min());
+  m.spacing(g.spacing());
+  m.nx(g.nx());
+  m.ny(g.ny());
+  m.estimate(map.estimate);
+  m.confidence(map.confidence);
+  m.coverage(row.coverage);
+  m.rmse(row.rmse);
+  return m;
+}
 
 // Publishes the global map whenever the agents' fused maps come in, and at the last step.
 class MapPublisher final : public monitor::StepSink {
@@ -29,27 +52,34 @@ class MapPublisher final : public monitor::StepSink {
   void on_step(const std::vector<protocol::Pose>& /*poses*/, const protocol::LeaderState& /*l*/,
                const monitor::SeriesRow& row) override {
     if (!schedule_.publishes_estimate(row.step)) return;
-    const auto& g = node_.grid();
-    const auto& map = node_.global_map();
-    wire::GlobalMap m;
-    m.version(wire::PROTOCOL_VERSION);
-    m.step(row.step);
-    m.steps(schedule_.steps);
-    m.x_min(g.x_min());
-    m.y_min(g.y_min());
-    m.spacing(g.spacing());
-    m.nx(g.nx());
-    m.ny(g.ny());
-    m.estimate(map.estimate);
-    m.confidence(map.confidence);
-    m.coverage(row.coverage);
-    m.rmse(row.rmse);
-    bus_.publish_map(m);
+    bus_.publish_map(global_map_sample(node_, schedule_, row));
   }
 
  private:
   const monitor::MonitorNode& node_;
   flockmap::dds::DdsBus& bus_;
+  protocol::Schedule schedule_;
+};
+
+// --ros2: the same maps as ROS 2 messages (ros2/README.md), and every step's poses.
+class Ros2Sink final : public monitor::StepSink {
+ public:
+  Ros2Sink(const monitor::MonitorNode& node, ros2::Publisher& out, const protocol::Schedule& sch)
+      : node_(node), out_(out), schedule_(sch) {}
+  void on_step(const std::vector<protocol::Pose>& poses, const protocol::LeaderState& /*l*/,
+               const monitor::SeriesRow& row) override {
+    std::vector<ros2::AgentPose> a;
+    a.reserve(poses.size());
+    for (const auto& p : poses) a.push_back({p.q.x(), p.q.y(), p.p.x(), p.p.y()});
+    out_.publish_poses(row.step, a);
+    if (schedule_.publishes_estimate(row.step)) {
+      out_.publish_map(global_map_sample(node_, schedule_, row));
+    }
+  }
+
+ private:
+  const monitor::MonitorNode& node_;
+  ros2::Publisher& out_;
   protocol::Schedule schedule_;
 };
 
@@ -80,8 +110,19 @@ int main(int argc, char** argv) {
           },
           "ADDR:PORT"));
 
+  bool ros2 = false;
+  app.add_flag("--ros2", ros2,
+               "also publish the map and the poses as ROS 2 topics (/flockmap/map "
+               "nav_msgs/OccupancyGrid, /flockmap/grid_map grid_map_msgs/GridMap, "
+               "/flockmap/poses geometry_msgs/PoseArray; ros2/README.md)");
+
   return runtime::run_main(app, argc, argv, [&]() -> int {
     runtime::init_logging("flockmap-monitor");
+    if (ros2 && !dso.secure.empty()) {
+      throw scenario::ScenarioError("command line", "--ros2",
+                                    "cannot be combined with --secure: the ROS 2 topics would "
+                                    "need a certificate and permissions of their own (SROS 2)");
+    }
     if (resume && out.empty()) {
       throw scenario::ScenarioError("command line", "--resume",
                                     "needs --out: the results folder of the run to take up");
@@ -114,6 +155,12 @@ int main(int argc, char** argv) {
     auto writer = resume ? monitor::ResultsWriter(dir, resumed.files) : monitor::ResultsWriter(dir, s);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::monitor, 0, c.limits);
     MapPublisher publisher(node, bus, schedule);
+    std::unique_ptr<ros2::Publisher> ros2_out;
+    std::unique_ptr<Ros2Sink> ros2_sink;
+    if (ros2) {
+      ros2_out = std::make_unique<ros2::Publisher>(c.dds, s.dt);
+      ros2_sink = std::make_unique<Ros2Sink>(node, *ros2_out, schedule);
+    }
     monitor::Journal journal(schedule.steps);
     journal.restore(resumed.informed_changes);
     // The checkpoint before the map goes out: the leader paces the swarm from the published
@@ -124,6 +171,7 @@ int main(int argc, char** argv) {
     monitor::Checkpointer checkpointer(node, runner, writer, journal, schedule, resumed);
     sinks.push_back(&checkpointer);
     sinks.push_back(&publisher);
+    if (ros2_sink) sinks.push_back(ros2_sink.get());
     runner.set_sinks(sinks);
     if (resume) {
       // The lost monitor's name stays bound to it until its lease runs out (the leader would

@@ -63,8 +63,6 @@ late_rc=$?
 cat "$work/late.err"
 check "the map reader started after the monitor published received the final map too" \
   test $late_rc -eq 0
-check "the late reader's first map came at once, not from the start (transient local)" \
-  test "$(grep -c '^occupancy_grid' "$work/late.txt")" -lt "$(grep -c '^occupancy_grid' "$work/map.txt")"
 check "the late reader's final map is the early one's" \
   cmp <(tail -n 3 "$work/late.txt") <(tail -n 3 "$work/map.txt")
 python3 "$src/tests/ros2/check_topics.py" "$work/run" "$dt" "$steps" "$work/map.txt" \

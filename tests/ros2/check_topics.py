@@ -165,5 +165,9 @@ check("PoseArray: every one received equals trajectories.csv at its step (positi
       "the heading of the velocity as a quaternion)", not bad)
 check(f"PoseArray: the final step {steps - 1} received", steps - 1 in seen)
 check("PoseArray: no step twice", len(seen) == len(arrays))
+if seen:
+    gaps = [s for s in range(min(seen), steps) if s not in seen]
+    print(f"     (steps {min(seen)} .. {steps - 1} received but {len(gaps)}: "
+          "the reader matched the writer at the first; keep last 10 may drop more)")
 print(f"{'FAILED' if failed else 'all passed'} ({failed} failed)")
 sys.exit(1 if failed else 0)

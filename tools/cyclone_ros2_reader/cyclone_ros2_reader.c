@@ -3,7 +3,7 @@
    DDS name (rt/flockmap/...) and its ROS 2 wire type (pkg::msg::dds_::T_), with types compiled
    by idlc from the IDL that ros2/CMakeLists.txt makes of ros2/msg (rosidl translate,
    ros2/idl_fixup.py). It writes every sample it receives as text, every number so that it
-   reads back exactly (float32 with 9 significant digits, float64 with 17), for the interop
+   reads back exactly (17 significant digits; a float32 as the double it is), for the interop
    test (tests/dds/ros2_topics.sh) to compare with map.csv and trajectories.csv.
 
    usage: flockmap-cyclone-ros2-reader --topic map|grid_map|poses [--domain D]
@@ -43,7 +43,7 @@ static void put_float(FILE* f, float v) {
   if (isnan(v)) {
     fputs(" nan", f);
   } else {
-    fprintf(f, " %.9g", (double)v);
+    fprintf(f, " %.17g", (double)v); /* exact: the float as a double, and back */
   }
 }
 
