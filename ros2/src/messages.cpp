@@ -24,7 +24,8 @@ geometry_msgs::msg::dds_::Pose_ pose_at(double x, double y) {
 }
 
 std::size_t cells(const wire::GlobalMap& m) {
-  return static_cast<std::size_t>(std::max(0, m.nx())) * static_cast<std::size_t>(std::max(0, m.ny()));
+  return static_cast<std::size_t>(std::max(0, m.nx())) *
+         static_cast<std::size_t>(std::max(0, m.ny()));
 }
 
 }  // namespace

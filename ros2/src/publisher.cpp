@@ -3,13 +3,13 @@
 #include <stdexcept>
 #include <string>
 
+#include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <spdlog/spdlog.h>
 
 #include "geometry_msgs/msg/PoseArrayPubSubTypes.h"
 #include "grid_map_msgs/msg/GridMapPubSubTypes.h"
@@ -29,10 +29,12 @@ struct Publisher::Impl {
   fdds::DataWriter* writer(const char* topic, fdds::TopicDataType* type, bool latched) {
     fdds::TypeSupport ts(type);
     if (ts.register_type(participant) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error(std::string("--ros2: cannot register the type ") + ts.get_type_name());
+      throw std::runtime_error(std::string("--ros2: cannot register the type ") +
+                               ts.get_type_name());
     }
     fdds::Topic* t = participant->create_topic(topic, ts.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    if (t == nullptr) throw std::runtime_error(std::string("--ros2: cannot create the topic ") + topic);
+    if (t == nullptr)
+      throw std::runtime_error(std::string("--ros2: cannot create the topic ") + topic);
     fdds::DataWriterQos q = publisher->get_default_datawriter_qos();
     q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     q.durability().kind =
@@ -40,7 +42,8 @@ struct Publisher::Impl {
     q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = latched ? 1 : 10;
     fdds::DataWriter* w = publisher->create_datawriter(t, q);
-    if (w == nullptr) throw std::runtime_error(std::string("--ros2: cannot create the writer of ") + topic);
+    if (w == nullptr)
+      throw std::runtime_error(std::string("--ros2: cannot create the writer of ") + topic);
     return w;
   }
 };
@@ -51,8 +54,10 @@ Publisher::Publisher(const dds::DdsOptions& options, double dt) : impl_(new Impl
   impl_->participant = dds::create_participant(o, "flockmap-ros2", nullptr);
   try {
     impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    if (impl_->publisher == nullptr) throw std::runtime_error("--ros2: cannot create the publisher");
-    impl_->map = impl_->writer(kMapTopic, new nav_msgs::msg::dds_::OccupancyGrid_PubSubType(), true);
+    if (impl_->publisher == nullptr)
+      throw std::runtime_error("--ros2: cannot create the publisher");
+    impl_->map =
+        impl_->writer(kMapTopic, new nav_msgs::msg::dds_::OccupancyGrid_PubSubType(), true);
     impl_->grid_map =
         impl_->writer(kGridMapTopic, new grid_map_msgs::msg::dds_::GridMap_PubSubType(), true);
     impl_->poses =

@@ -30,14 +30,19 @@ using Bytes = std::vector<std::uint8_t>;
 class Golden {
  public:
   Golden() : b_{0x00, 0x01, 0x00, 0x00} {}  // encapsulation CDR_LE, options 0
-  Golden& u8(std::uint8_t v) { b_.push_back(v); return *this; }
+  Golden& u8(std::uint8_t v) {
+    b_.push_back(v);
+    return *this;
+  }
   Golden& u16(std::uint16_t v) {
     return u8(static_cast<std::uint8_t>(v & 0xff)).u8(static_cast<std::uint8_t>(v >> 8));
   }
   Golden& u32(std::uint32_t v) {
     return u16(static_cast<std::uint16_t>(v & 0xffff)).u16(static_cast<std::uint16_t>(v >> 16));
   }
-  Golden& bits64(std::uint64_t v) { return u32(v & 0xffffffffu).u32(static_cast<std::uint32_t>(v >> 32)); }
+  Golden& bits64(std::uint64_t v) {
+    return u32(v & 0xffffffffu).u32(static_cast<std::uint32_t>(v >> 32));
+  }
   Golden& str(const std::string& s) {
     u32(static_cast<std::uint32_t>(s.size() + 1));
     for (char c : s) u8(static_cast<std::uint8_t>(c));
@@ -77,9 +82,7 @@ Msg deserialize(eprosima::fastdds::dds::TopicDataType& type, const Bytes& b) {
 }
 
 // Header of step 51 at dt 0.02: t = 1.02 s, so sec 1 and nanosec 20000000 (0x01312D00).
-void golden_header(Golden& g) {
-  g.at(0).u32(1).u32(20000000).str("map").at(16);
-}
+void golden_header(Golden& g) { g.at(0).u32(1).u32(20000000).str("map").at(16); }
 
 // A 3 x 2 map: x_min 0.5, y_min -1, spacing 0.5; cells k = iy * 3 + ix.
 wire::GlobalMap small_map() {
@@ -120,13 +123,14 @@ TEST_CASE("occupancy_value: round(100 (v - min) / (max - min)), halves away from
   CHECK(ros2::occupancy_value(3.0, 2.0, 6.0) == 25);
   CHECK(ros2::occupancy_value(2.5, 2.0, 6.0) == 13);  // 12.5
   CHECK(ros2::occupancy_value(-1.0, -1.0, 0.0) == 0);
-  CHECK(ros2::occupancy_value(4.0, 4.0, 4.0) == 0);   // one value only
+  CHECK(ros2::occupancy_value(4.0, 4.0, 4.0) == 0);  // one value only
 }
 
 TEST_CASE("wire type names are ROS 2's: pkg::msg::dds_::T_") {
   CHECK(std::string(builtin_interfaces::msg::dds_::Time_PubSubType().getName()) ==
         "builtin_interfaces::msg::dds_::Time_");
-  CHECK(std::string(std_msgs::msg::dds_::Header_PubSubType().getName()) == "std_msgs::msg::dds_::Header_");
+  CHECK(std::string(std_msgs::msg::dds_::Header_PubSubType().getName()) ==
+        "std_msgs::msg::dds_::Header_");
   CHECK(std::string(nav_msgs::msg::dds_::OccupancyGrid_PubSubType().getName()) ==
         "nav_msgs::msg::dds_::OccupancyGrid_");
   CHECK(std::string(grid_map_msgs::msg::dds_::GridMap_PubSubType().getName()) ==
@@ -188,11 +192,11 @@ TEST_CASE("nav_msgs/OccupancyGrid: Header header, MapMetaData info, int8[] data"
   // Known estimates 2, 4, 2.5, 6: min 2, max 6; 2 -> 0, 4 -> 50, 2.5 -> 12.5 -> 13, 6 -> 100.
   Golden g;
   golden_header(g);
-  g.u32(1).u32(20000000);          // 16: info.map_load_time = the stamp
-  g.u32(0x3F000000);               // 24: resolution 0.5f
-  g.u32(3).u32(2).pad(4).at(40);   // width 3, height 2; origin's doubles aligned to 8
-  g.bits64(0x3FD0000000000000);    // 40: origin x = 0.5 - 0.25 = 0.25
-  g.bits64(0xBFF4000000000000);    // 48: origin y = -1 - 0.25 = -1.25
+  g.u32(1).u32(20000000);         // 16: info.map_load_time = the stamp
+  g.u32(0x3F000000);              // 24: resolution 0.5f
+  g.u32(3).u32(2).pad(4).at(40);  // width 3, height 2; origin's doubles aligned to 8
+  g.bits64(0x3FD0000000000000);   // 40: origin x = 0.5 - 0.25 = 0.25
+  g.bits64(0xBFF4000000000000);   // 48: origin y = -1 - 0.25 = -1.25
   g.bits64(kZero).bits64(kZero).bits64(kZero).bits64(kZero).bits64(kOne).at(96);
   g.u32(6).u8(0xFF).u8(0).u8(50).u8(13).u8(0xFF).u8(100).at(106);  // -1 where unknown
   CHECK(serialize(type, m) == g.bytes());
@@ -224,14 +228,16 @@ TEST_CASE("grid_map_msgs/GridMap: header, info, layers, basic_layers, data, star
   // estimate (ix, iy): (1,0) 2, (2,0) 4, (0,1) 2.5, (2,1) 6, (0,0) and (1,1) unknown, so
   // elements 0..5: (2,1) 6, (1,1) NaN, (0,1) 2.5, (2,0) 4, (1,0) 2, (0,0) NaN.
   const std::uint32_t nan = 0x7FC00000;
-  const std::vector<std::uint32_t> estimate = {0x40C00000, nan, 0x40200000, 0x40800000, 0x40000000, nan};
+  const std::vector<std::uint32_t> estimate = {0x40C00000, nan,        0x40200000,
+                                               0x40800000, 0x40000000, nan};
   // confidence alike: (2,1) 2, NaN, (0,1) 1, (2,0) 0.5, (1,0) 0.25, NaN.
-  const std::vector<std::uint32_t> confidence = {0x40000000, nan, 0x3F800000, 0x3F000000, 0x3E800000, nan};
+  const std::vector<std::uint32_t> confidence = {0x40000000, nan,        0x3F800000,
+                                                 0x3F000000, 0x3E800000, nan};
   for (const auto* layer : {&estimate, &confidence}) {
-    g.u32(2);                                            // layout.dim: 2
-    g.str("column_index").pad(3).u32(2).u32(6);          // 13 chars + pad; size ny, stride nx ny
-    g.str("row_index").pad(2).u32(3).u32(3);             // 10 chars + pad; size nx, stride nx
-    g.u32(0);                                            // data_offset
+    g.u32(2);                                    // layout.dim: 2
+    g.str("column_index").pad(3).u32(2).u32(6);  // 13 chars + pad; size ny, stride nx ny
+    g.str("row_index").pad(2).u32(3).u32(3);     // 10 chars + pad; size nx, stride nx
+    g.u32(0);                                    // data_offset
     g.u32(6);
     for (std::uint32_t f : *layer) g.u32(f);
   }

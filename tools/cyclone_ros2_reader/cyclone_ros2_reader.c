@@ -79,8 +79,7 @@ static double stamp_seconds(const builtin_interfaces_msg_dds__Time_* t) {
    data V0 V1 ... */
 static double put_map(FILE* f, const nav_msgs_msg_dds__OccupancyGrid_* m) {
   put_header(f, "occupancy_grid", &m->header);
-  fprintf(f, "info %" PRId32 " %" PRIu32, m->info.map_load_time.sec,
-          m->info.map_load_time.nanosec);
+  fprintf(f, "info %" PRId32 " %" PRIu32, m->info.map_load_time.sec, m->info.map_load_time.nanosec);
   put_float(f, m->info.resolution);
   fprintf(f, " %" PRIu32 " %" PRIu32, m->info.width, m->info.height);
   put_pose(f, &m->info.origin);
@@ -128,8 +127,7 @@ static double put_grid_map(FILE* f, const grid_map_msgs_msg_dds__GridMap_* m) {
 /* poses SEC NANOSEC FRAME N   then N lines   x y z qx qy qz qw */
 static double put_poses(FILE* f, const geometry_msgs_msg_dds__PoseArray_* m) {
   fprintf(f, "poses %" PRId32 " %" PRIu32 " %s %" PRIu32 "\n", m->header.stamp.sec,
-          m->header.stamp.nanosec, m->header.frame_id ? m->header.frame_id : "",
-          m->poses._length);
+          m->header.stamp.nanosec, m->header.frame_id ? m->header.frame_id : "", m->poses._length);
   for (uint32_t k = 0; k < m->poses._length; ++k) {
     fputs("pose", f);
     put_pose(f, &m->poses._buffer[k]);
@@ -138,8 +136,7 @@ static double put_poses(FILE* f, const geometry_msgs_msg_dds__PoseArray_* m) {
   return stamp_seconds(&m->header.stamp);
 }
 
-static int parse_number(const char* option, const char* text, double min, double max,
-                        double* out) {
+static int parse_number(const char* option, const char* text, double min, double max, double* out) {
   char* end = NULL;
   errno = 0;
   const double v = strtod(text, &end);
@@ -233,7 +230,9 @@ int main(int argc, char** argv) {
       reader < 0 ? reader : dds_create_readcondition(reader, DDS_ANY_STATE);
   if (reader < 0 || waitset < 0 || readable < 0 || dds_waitset_attach(waitset, readable, 0) < 0) {
     fprintf(stderr, "%s: cannot create the reader of %s: %s\n", kTool, topic_name,
-            dds_strretcode(reader < 0 ? reader : readable < 0 ? readable : waitset));
+            dds_strretcode(reader < 0     ? reader
+                           : readable < 0 ? readable
+                                          : waitset));
     dds_delete(participant);
     return 1;
   }
@@ -250,8 +249,8 @@ int main(int argc, char** argv) {
       break;
     }
     if (woke == 0) {
-      fprintf(stderr, "%s: %s: %ld samples within %g s, the last stamped %.9f", kTool,
-              topic_name, received, timeout, last);
+      fprintf(stderr, "%s: %s: %ld samples within %g s, the last stamped %.9f", kTool, topic_name,
+              received, timeout, last);
       if (until >= 0) fprintf(stderr, " (waited for one stamped %.9f)", until);
       fputc('\n', stderr);
       if (until < 0 && received > 0) rc = 0;

@@ -13,9 +13,10 @@ namespace flockmap::ros2 {
 /// Publishes a swarm's map and poses the way a ROS 2 Humble node on Fast DDS would
 /// (ros2/README.md): a participant of its own, "flockmap-ros2", on the swarm's domain and
 /// profile (to flockmap a tool: no user data, so no scenario), with three writers:
-///   rt/flockmap/map       nav_msgs::msg::dds_::OccupancyGrid_  reliable, transient local, keep last 1
-///   rt/flockmap/grid_map  grid_map_msgs::msg::dds_::GridMap_   reliable, transient local, keep last 1
-///   rt/flockmap/poses     geometry_msgs::msg::dds_::PoseArray_ reliable, volatile, keep last 10
+///   rt/flockmap/map       nav_msgs::msg::dds_::OccupancyGrid_  reliable, transient local, keep
+///   last 1 rt/flockmap/grid_map  grid_map_msgs::msg::dds_::GridMap_   reliable, transient local,
+///   keep last 1 rt/flockmap/poses     geometry_msgs::msg::dds_::PoseArray_ reliable, volatile,
+///   keep last 10
 /// (the poses: ROS 2's default QoS profile, what ros2 topic echo and rviz2 ask for).
 class Publisher {
  public:
