@@ -21,6 +21,7 @@ COPY sim /src/sim
 COPY plot /src/plot
 COPY app /src/app
 COPY tools /src/tools
+COPY ros2 /src/ros2
 COPY scenarios /src/scenarios
 COPY docker/runtime-packages.sh /src/docker/
 # Without the tests: the image runs a swarm, the test suite runs on the host.
