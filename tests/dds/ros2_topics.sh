@@ -7,9 +7,11 @@
 # map after the monitor has published maps (transient local); tests/ros2/check_topics.py
 # compares what they received with map.csv (the OccupancyGrid's scaling, the GridMap's
 # float32) and trajectories.csv. The run's own files stay those of flockmap sim.
-# usage (inside scripts/netns-run): ros2_topics.sh BIN_DIR SOURCE_DIR DOMAIN READER
+# A Fast DDS participant made from ros2/fastdds-loopback.xml alone (what a ROS 2 process on
+# rmw_fastrtps_cpp gets from FASTRTPS_DEFAULT_PROFILES_FILE) reads the final map too.
+# usage (inside scripts/netns-run): ros2_topics.sh BIN_DIR SOURCE_DIR DOMAIN READER FASTDDS_READER
 source "$(dirname "$0")/lib.sh"
-bin=$1 src=$2 domain=$3 reader=$4
+bin=$1 src=$2 domain=$3 reader=$4 fastdds_reader=$5
 if [[ ! -x $reader ]]; then
   echo "FAIL flockmap-cyclone-ros2-reader was not built ($reader): install cyclonedds-dev and" \
        "cyclonedds-tools (scripts/deps.sh --tests) and configure again"
@@ -37,6 +39,10 @@ for t in map grid_map poses; do
   cleanup_pids+=($pid)
   eval "pid_$t=$pid"
 done
+"$fastdds_reader" "$src/ros2/fastdds-loopback.xml" "$domain" "$until" 150 >"$work/fastdds.txt" \
+  2>"$work/fastdds.err" &
+fastdds=$!
+cleanup_pids+=($fastdds)
 sleep 0.5
 "$bin/flockmap" run --ros2 --scenario "$work/s.yaml" --out "$work/run" --domain "$domain" \
   --lease 30 --timeout 120 --quiet >"$work/run.out" 2>&1 &
@@ -65,6 +71,13 @@ check "the map reader started after the monitor published received the final map
   test $late_rc -eq 0
 check "the late reader's final map is the early one's" \
   cmp <(tail -n 3 "$work/late.txt") <(tail -n 3 "$work/map.txt")
+wait $fastdds
+fastdds_rc=$?
+cat "$work/fastdds.err"
+check "the Fast DDS reader with ros2/fastdds-loopback.xml received the final map (exit $fastdds_rc)" \
+  test $fastdds_rc -eq 0
+check "the same map as the Cyclone reader's: stamp, frame, every cell" \
+  cmp "$work/fastdds.txt" <(tail -n 3 "$work/map.txt" | sed -n '1p;3p')
 python3 "$src/tests/ros2/check_topics.py" "$work/run" "$dt" "$steps" "$work/map.txt" \
   "$work/grid_map.txt" "$work/poses.txt"
 check "check_topics.py: every check passed" test $? -eq 0
