@@ -244,6 +244,9 @@ int main(int argc, char** argv) {
     m["dds_timeouts"] = stats.timeouts;
     m["dds_profile"] = c.dds.profile;
     m["dds_domain"] = c.dds.domain;
+    if (ros2_out) {
+      m["ros2_sent"] = {{"maps", ros2_out->maps_sent()}, {"poses", ros2_out->poses_sent()}};
+    }
     writer.write_metrics(m);
     if (with_gaps) return runtime::work_done(runtime::kExitIncomplete, "flockmap-monitor");
     if (!complete) return runtime::exit_status(result, "flockmap-monitor");

@@ -66,6 +66,11 @@ Publisher::Publisher(const dds::DdsOptions& options, double dt) : impl_(new Impl
     dds::destroy_participant(impl_->participant);
     throw;
   }
+  spdlog::info(
+      "--ros2: publishing /flockmap/map (nav_msgs/OccupancyGrid), /flockmap/grid_map "
+      "(grid_map_msgs/GridMap) and /flockmap/poses (geometry_msgs/PoseArray) on DDS "
+      "domain {} (ROS_DOMAIN_ID={}), frame {}",
+      o.domain, o.domain, kFrameId);
 }
 
 Publisher::~Publisher() {

@@ -78,6 +78,12 @@ check "the Fast DDS reader with ros2/fastdds-loopback.xml received the final map
   test $fastdds_rc -eq 0
 check "the same map as the Cyclone reader's: stamp, frame, every cell" \
   cmp "$work/fastdds.txt" <(tail -n 3 "$work/map.txt" | sed -n '1p;3p')
+read -r maps_sent poses_sent < <(json "$work/run/metrics.json" "f\"{m['ros2_sent']['maps']} {m['ros2_sent']['poses']}\"")
+check "metrics.json: the monitor sent $maps_sent maps and $poses_sent pose arrays ($steps steps)" \
+  test "$maps_sent" -ge 1 -a "$poses_sent" -eq $steps
+check "the monitor's log names the ROS 2 topics and the domain" \
+  grep -q "publishing /flockmap/map (nav_msgs/OccupancyGrid).* domain $domain (ROS_DOMAIN_ID=$domain)" \
+  "$work/run/logs/monitor.log"
 python3 "$src/tests/ros2/check_topics.py" "$work/run" "$dt" "$steps" "$work/map.txt" \
   "$work/grid_map.txt" "$work/poses.txt"
 check "check_topics.py: every check passed" test $? -eq 0
