@@ -17,7 +17,9 @@ packages=(
   openssl libssl-dev  # --secure: scripts/make-certs.sh, and the certificate checks (secure_files.cpp)
   # The ROS 2 message types of `flockmap-monitor --ros2` (ros2/README.md): `rosidl translate
   # --to idl` turns the .msg files into IDL at build time; it needs empy and catkin_pkg.
-  rosidl-tools python3-rosidl python3-empy python3-catkin-pkg
+  # python3-yaml too: Debian's rosidl-tools imports it without depending on it (a fresh
+  # bookworm image failed there: "No module named 'yaml'").
+  rosidl-tools python3-rosidl python3-empy python3-catkin-pkg python3-yaml
 )
 if [[ ${1:-} == --tests ]]; then
   packages+=(chromium chromium-driver nftables iptables libnetfilter-queue-dev cyclonedds-dev
