@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -481,6 +482,15 @@ int run_swarm(const RunOptions& given) {
       } else if (c.essential && !ok) {
         failure = "the leader was lost (" + describe_status(*c.status) + ")";
       } else if (!c.essential && !ok && agent_exits.count(c.name) == 0) {
+        // An agent that stopped because another participant used its name ends the run: the
+        // other one outlives it and then speaks for it unopposed (the swarm went on "without"
+        // agent 0 while the squatter held its name, and hung: dds_squatter, 2 of 4 runs).
+        std::string stem = c.name;
+        std::replace(stem.begin(), stem.end(), ' ', '-');
+        if (const std::string why = name_taken(logs / (stem + ".stats.json")); !why.empty()) {
+          failure = why;
+          continue;
+        }
         agent_exits[c.name] = describe_status(*c.status);
         if (!o.quiet) {
           std::cerr << (tty ? "\n" : "") << "flockmap run: " << c.name << " was lost ("
