@@ -26,8 +26,9 @@ add_library(flockmap::warnings ALIAS flockmap_warnings)
 # ThreadSanitizer, in a build tree of its own (scripts/build-tsan.sh: build-tsan/). Directory-wide
 # on purpose: a translation unit left out is a place TSan cannot see into. Only flockmap's own
 # code is instrumented; Debian's Fast DDS is not (tests/tsan/tsan.supp says what that costs).
-set(FLOCKMAP_SANITIZE "" CACHE STRING "Sanitizer for flockmap's own targets: empty or thread")
-set_property(CACHE FLOCKMAP_SANITIZE PROPERTY STRINGS "" thread)
+set(FLOCKMAP_SANITIZE "" CACHE STRING
+    "Sanitizer for flockmap's own targets: empty, thread or address (address and undefined)")
+set_property(CACHE FLOCKMAP_SANITIZE PROPERTY STRINGS "" thread address)
 if(FLOCKMAP_SANITIZE STREQUAL "thread")
   # -g1 (line tables): TSan's stacks, inlined frames and lines included, come out as with -g,
   # and the heaviest files compile in two thirds of the time.
@@ -36,8 +37,36 @@ if(FLOCKMAP_SANITIZE STREQUAL "thread")
   # The interceptor TSan lacks for Fast DDS's timed locks (the file says why), in every binary.
   add_library(flockmap_tsan_clocklock SHARED tests/tsan/clocklock.cpp)
   link_libraries(flockmap_tsan_clocklock)
+elseif(FLOCKMAP_SANITIZE STREQUAL "address")
+  # FLOCKMAP_SANITIZE=address: AddressSanitizer and UndefinedBehaviorSanitizer (scripts/
+  # build-asan.sh: build-asan/), for the tests of hostile input (label asan). An undefined
+  # behaviour stops the process like a memory error does (no recovery), so it cannot pass
+  # unnoticed in a log; tests/asan/run.sh fails a test on any report of any of its processes.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g1 -O1)
+  add_link_options(-fsanitize=address,undefined)
 elseif(NOT FLOCKMAP_SANITIZE STREQUAL "")
-  message(FATAL_ERROR "FLOCKMAP_SANITIZE must be empty or thread, not '${FLOCKMAP_SANITIZE}'")
+  message(FATAL_ERROR
+          "FLOCKMAP_SANITIZE must be empty, thread or address, not '${FLOCKMAP_SANITIZE}'")
+endif()
+
+# FLOCKMAP_FUZZ: libFuzzer targets (tests/fuzz) in a build tree of their own
+# (scripts/build-fuzz.sh: build-fuzz/, with clang++-14). Every flockmap target is compiled with
+# coverage for the fuzzer and with AddressSanitizer and UndefinedBehaviorSanitizer (no
+# recovery: the first report ends the run as a crash does); only the fuzz targets link
+# libFuzzer's main.
+option(FLOCKMAP_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(FLOCKMAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "FLOCKMAP_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++-14 (scripts/build-fuzz.sh)")
+  endif()
+  if(NOT FLOCKMAP_SANITIZE STREQUAL "")
+    message(FATAL_ERROR "FLOCKMAP_FUZZ brings its own sanitizers: leave FLOCKMAP_SANITIZE empty")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g1 -O1)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -3,8 +3,9 @@
 # with --tests also what only the tests need (headless Chromium for the live view test;
 # nftables, iptables and libnetfilter-queue for scripts/link-emu, the lossy-link tests'
 # emulator; Eclipse Cyclone DDS, whose idlc and libddsc build the C example tool the interop
-# test runs) and what scripts/images.sh needs to build the container images the container test
-# runs; with --containers only the latter (podman, runc, ...; docker/README.md).
+# test runs; clang and its libFuzzer for the fuzz targets) and what scripts/images.sh needs to
+# build the container images the container test runs; with --containers only the latter
+# (podman, runc, ...; docker/README.md).
 # Debian bookworm; run as root (or with sudo available). Tests themselves install nothing.
 set -euo pipefail
 
@@ -21,7 +22,7 @@ packages=(
 )
 if [[ ${1:-} == --tests ]]; then
   packages+=(chromium chromium-driver nftables iptables libnetfilter-queue-dev cyclonedds-dev
-             cyclonedds-tools)
+             cyclonedds-tools clang-14 libclang-rt-14-dev)
 fi
 # Container images and the compose swarm without a Docker engine: podman with runc (crun fails
 # on this machine's cgroups), netavark/aardvark-dns/iptables for compose networks,

@@ -17,12 +17,22 @@ flockmap_add_test(test_mailbox protocol/test_mailbox.cpp flockmap::protocol)
 flockmap_add_test(test_convert dds/test_convert.cpp flockmap::dds)
 flockmap_add_test(test_bounds dds/test_bounds.cpp flockmap::runtime flockmap::sim)
 flockmap_add_test(test_participant_id dds/test_participant_id.cpp flockmap::dds)
+flockmap_add_test(test_guarded dds/test_guarded.cpp flockmap::runtime flockmap::wire)
+target_include_directories(test_guarded PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
 flockmap_add_test(test_work_done runtime/test_work_done.cpp flockmap::runtime)
 flockmap_add_test(test_flock_settle sim/test_flock_settle.cpp flockmap::scenario)
 
+# In the AddressSanitizer build (FLOCKMAP_SANITIZE=address) a report in any process of a test
+# that runs processes fails it (asan/run.sh), whatever exit status the test expected.
+set(FLOCKMAP_SANITIZER_RUN)
+if(FLOCKMAP_SANITIZE STREQUAL "address")
+  set(FLOCKMAP_SANITIZER_RUN bash ${CMAKE_CURRENT_SOURCE_DIR}/asan/run.sh)
+endif()
+
 # Command-line and scenario errors, through the real binary.
 add_test(NAME cli_bad_input
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:flockmap>
+         COMMAND ${FLOCKMAP_SANITIZER_RUN} bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh
+                 $<TARGET_FILE:flockmap>
                  ${PROJECT_SOURCE_DIR}/scenarios/paper.yaml)
 flockmap_add_test(test_consensus core/test_consensus.cpp flockmap::core)
 flockmap_add_test(test_fusion core/test_fusion.cpp flockmap::core)
@@ -49,6 +59,7 @@ if(FLOCKMAP_SANITIZE STREQUAL "thread")
   list(PREPEND FLOCKMAP_NETNS bash ${CMAKE_CURRENT_SOURCE_DIR}/tsan/run.sh
        ${CMAKE_CURRENT_SOURCE_DIR}/tsan/tsan.supp)
 endif()
+list(PREPEND FLOCKMAP_NETNS ${FLOCKMAP_SANITIZER_RUN})
 set(FLOCKMAP_BIN $<TARGET_FILE_DIR:flockmap>)
 function(flockmap_add_dds_test name script)
   add_test(NAME ${name}
@@ -134,7 +145,7 @@ add_test(NAME live_view_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/ch
 set_tests_properties(live_view_browser PROPERTIES TIMEOUT 60 FIXTURES_SETUP browser LABELS dds)
 add_test(NAME live_view
          COMMAND ${FLOCKMAP_NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_view.sh ${FLOCKMAP_BIN}
-                 ${PROJECT_SOURCE_DIR} 21)
+                 ${PROJECT_SOURCE_DIR} 21 80)
 set_tests_properties(live_view PROPERTIES TIMEOUT 300 RESOURCE_LOCK dds LABELS dds
                                           FIXTURES_REQUIRED browser)
 
@@ -177,3 +188,24 @@ target_link_libraries(ros2_fastdds_reader PRIVATE flockmap::ros2_types)
 flockmap_add_dds_test(dds_ros2_topics ros2_topics.sh 90 ${FLOCKMAP_CYCLONE_ROS2_READER}
                       $<TARGET_FILE:ros2_fastdds_reader>)
 set_property(TEST dds_ros2_topics APPEND PROPERTY LABELS interop)
+
+# The AddressSanitizer + UBSan build (FLOCKMAP_SANITIZE=address, scripts/build-asan.sh) builds
+# what the tests of hostile input need (target asan_tests) and scripts/test.sh runs them (label
+# asan): scenario files and command lines (test_scenario, cli_bad_input), wire samples
+# (test_convert), a hostile peer on the domain (dds_chaos) and bad input to each process
+# (dds_process_bad_input), every process instrumented.
+if(FLOCKMAP_SANITIZE STREQUAL "address")
+  add_custom_target(asan_tests DEPENDS flockmap flockmap-agent flockmap-leader flockmap-monitor
+                                       chaos_publisher test_scenario test_convert
+                                       test_guarded)
+  set(FLOCKMAP_ASAN_TESTS test_scenario test_convert test_guarded cli_bad_input dds_chaos
+                          dds_process_bad_input)
+  set_property(TEST ${FLOCKMAP_ASAN_TESTS} APPEND PROPERTY LABELS asan)
+  set_tests_properties(${FLOCKMAP_ASAN_TESTS} PROPERTIES TIMEOUT 600)
+endif()
+
+# The libFuzzer targets, only in the fuzz build (FLOCKMAP_FUZZ, scripts/build-fuzz.sh; label
+# fuzz): tests/fuzz/CMakeLists.txt.
+if(FLOCKMAP_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -17,13 +17,13 @@
 #if FLOCKMAP_TYPE_OBJECTS
 #include "flockmapTypeObject.h"
 #endif
+#include "guarded.hpp"
 #include "recipient_filter.hpp"
 
 namespace flockmap::dds {
 
 namespace detail {
-// Why the payload this thread deserialised last was refused (Guarded, below), or "".
-thread_local std::string refused_payload;
+thread_local std::string refused_payload;  // guarded.hpp
 
 // The agent id in a participant name "flockmap-agent-K", or -1.
 core::AgentId agent_of(const std::string& name) {
@@ -112,46 +112,6 @@ fdds::DataReaderQos reader_qos(const QosPlan& plan, std::size_t largest) {
 
 namespace {
 
-// The type support fastddsgen generates for Fast DDS 2.9 computes an instance's key in buffers
-// of its own (m_keyBuffer, m_md5), and a participant has one such object per type: its writer
-// calls getKey() on the writing thread while its reader's history calls it on a DDS thread.
-// ThreadSanitizer caught the two filling the buffer at once (flockmap/config, in an agent),
-// which can give a sample another instance's handle. One at a time.
-//
-// And a payload longer than a genuine sample of the swarm can be is refused before it is
-// deserialised (fastddsgen's code checks no IDL bound: a hostile sample with long sequences
-// would be held whole); so is one whose deserialisation throws. The reader that took it
-// learns why (take_refusal) and reports it as a refused sample.
-template <class PubSub>
-class Guarded final : public PubSub {
- public:
-  explicit Guarded(std::size_t largest) : largest_(largest) {
-    this->m_typeSize = static_cast<std::uint32_t>(largest);  // the readers' payload size
-  }
-  bool getKey(void* data, frtps::InstanceHandle_t* handle, bool force_md5) override {
-    std::lock_guard<std::mutex> held(mutex_);
-    return PubSub::getKey(data, handle, force_md5);
-  }
-  bool deserialize(frtps::SerializedPayload_t* payload, void* data) override {
-    if (payload->length > largest_) {
-      detail::refused_payload = "a sample of " + std::to_string(payload->length) +
-                        " bytes, more than the " + std::to_string(largest_) +
-                        " a genuine one can take";
-      return true;  // taken, and refused by the reader (see take_refusal)
-    }
-    try {
-      return PubSub::deserialize(payload, data);
-    } catch (const std::exception& e) {
-      detail::refused_payload = std::string("could not be deserialised: ") + e.what();
-      return true;
-    }
-  }
-
- private:
-  std::mutex mutex_;
-  std::size_t largest_;
-};
-
 std::string prefix_text(const frtps::GuidPrefix_t& p) {
   std::ostringstream o;
   o << p;
@@ -227,7 +187,7 @@ DdsBus::Impl::~Impl() {
 template <class PubSub>
 fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
   fdds::TypeSupport type(
-      new Guarded<PubSub>(largest_sample_bytes<typename PubSub::type>(bus_.limits_)));
+      new detail::Guarded<PubSub>(largest_sample_bytes<typename PubSub::type>(bus_.limits_)));
   // Type objects and type information only when built for eProsima's tools (idl/CMakeLists.txt,
   // FLOCKMAP_TYPE_OBJECTS): other vendors refuse Fast DDS 2.9's TYPE_INFORMATION and would
   // never match our endpoints. Endpoints then match by type name.

@@ -32,6 +32,7 @@
 
 #include "flockmap/dds/dds_bus.hpp"
 #include "flockmap/dds/topics.hpp"
+#include "guarded.hpp"  // take_refusal
 #include "name_binding.hpp"
 
 namespace flockmap::dds {
@@ -42,10 +43,6 @@ namespace frtps = eprosima::fastrtps::rtps;
 namespace detail {
 // The agent id in a participant name "flockmap-agent-K", or -1.
 core::AgentId agent_of(const std::string& name);
-
-// Why the sample this thread took last was refused before it was deserialised (too long, or
-// unreadable), or "" if it was not; clears it.
-std::string take_refusal();
 
 /// Under --secure, whom a writer speaks for: the one partition of its publisher that is a
 /// role's name (flockmap-agent-K, flockmap-leader, flockmap-monitor), which access control
