@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# run.sh CMD [ARG...]: runs one test command of the AddressSanitizer build (FLOCKMAP_SANITIZE=
+# address: ASan, LeakSanitizer and UBSan; every process it starts, children of children
+# included, inherits the options) and fails it if any of those processes reported anything,
+# even one whose exit the test expects to be an error (a process refusing bad input, an agent
+# the test kills). Each report is printed. Otherwise exits with CMD's status.
+set -u
+reports=$(mktemp -d)
+trap 'rm -rf "$reports"' EXIT
+# A report goes to a file of its own (asan.PID, ubsan.PID) rather than to a log the test may
+# throw away, and the process stops with exit 66 (UBSan aborts: -fno-sanitize-recover).
+export ASAN_OPTIONS="exitcode=66 log_path=$reports/asan detect_leaks=1 abort_on_error=0 \
+detect_stack_use_after_return=1 check_initialization_order=1 strict_init_order=1 \
+${ASAN_OPTIONS:-}"
+export UBSAN_OPTIONS="halt_on_error=1 print_stacktrace=1 log_path=$reports/ubsan \
+${UBSAN_OPTIONS:-}"
+export LSAN_OPTIONS="exitcode=66 ${LSAN_OPTIONS:-}"
+"$@"
+rc=$?
+found=0
+for f in "$reports"/asan.* "$reports"/ubsan.*; do
+  [[ -e $f ]] || continue
+  found=$((found + 1))
+  echo "----- sanitizer report ${f##*/}"
+  cat "$f"
+done
+if ((found > 0)); then
+  echo "FAIL AddressSanitizer/UBSan reported in $found process(es) (test exit $rc)"
+  exit 1
+fi
+exit $rc
