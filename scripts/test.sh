@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # The whole test suite: installs what is missing, builds, builds the container image if it is
 # out of date (scripts/images.sh), and runs every test through ctest; then builds the DDS
-# processes again with ThreadSanitizer and runs the tests labelled tsan on them (README,
-# "Testing").
+# processes again with ThreadSanitizer and runs the tests labelled tsan on them, again with
+# AddressSanitizer and UBSan for the tests of hostile input (label asan), and last the
+# libFuzzer targets with clang (label fuzz) (README, "Testing").
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${FLOCKMAP_BUILD_DIR:-$root/build}
 tsan_build=${FLOCKMAP_TSAN_BUILD_DIR:-$build-tsan}
+asan_build=${FLOCKMAP_ASAN_BUILD_DIR:-$build-asan}
+fuzz_build=${FLOCKMAP_FUZZ_BUILD_DIR:-$build-fuzz}
 "$root/scripts/deps.sh" --tests
 "$root/scripts/build.sh"
 # The container image the container test runs (built again only if its sources changed).
@@ -15,3 +18,7 @@ tsan_build=${FLOCKMAP_TSAN_BUILD_DIR:-$build-tsan}
 ctest --test-dir "$build" --output-on-failure --timeout 900 -j "$(nproc)" -LE unstable
 FLOCKMAP_TSAN_BUILD_DIR=$tsan_build "$root/scripts/build-tsan.sh"
 ctest --test-dir "$tsan_build" --output-on-failure -L tsan
+FLOCKMAP_ASAN_BUILD_DIR=$asan_build "$root/scripts/build-asan.sh"
+ctest --test-dir "$asan_build" --output-on-failure -j "$(nproc)" -L asan
+FLOCKMAP_FUZZ_BUILD_DIR=$fuzz_build "$root/scripts/build-fuzz.sh"
+ctest --test-dir "$fuzz_build" --output-on-failure -j "$(nproc)" -L fuzz

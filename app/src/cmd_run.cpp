@@ -50,6 +50,7 @@ struct RunOptions {
   std::string out;
   std::string http;
   bool ros2 = false;
+  std::string http_token_file;
   bool quiet = false;
   bool no_plots = false;
 };
@@ -267,6 +268,18 @@ int run_swarm(const RunOptions& given) {
       throw scenario::ScenarioError("command line", "--http", e.what());
     }
   }
+  std::string http_token_file;
+  if (!o.http_token_file.empty()) {
+    if (o.http.empty()) {
+      throw scenario::ScenarioError("command line", "--http-token-file", "needs --http");
+    }
+    try {
+      monitor::read_http_token(o.http_token_file);  // before anything starts
+    } catch (const std::invalid_argument& e) {
+      throw scenario::ScenarioError("command line", "--http-token-file", e.what());
+    }
+    http_token_file = fs::absolute(o.http_token_file).string();
+  }
   const auto run_started = fs::file_time_type::clock::now() - std::chrono::seconds(1);
   const fs::path out = prepare_out_dir(o.out, s, "run");
   const fs::path logs = out / "logs";
@@ -318,6 +331,9 @@ int run_swarm(const RunOptions& given) {
   std::vector<std::string> monitor_extra = {"--out", out.string()};
   if (!o.http.empty()) monitor_extra.insert(monitor_extra.end(), {"--http", o.http});
   if (o.ros2) monitor_extra.push_back("--ros2");
+  if (!http_token_file.empty()) {
+    monitor_extra.insert(monitor_extra.end(), {"--http-token-file", http_token_file});
+  }
   children.push_back({"monitor",
                       spawn(args({(bin / "flockmap-monitor").string()}, monitor_extra),
                             logs / "monitor.log", pipe_fds[1]),
@@ -344,7 +360,11 @@ int run_swarm(const RunOptions& given) {
         "flockmap run: {} agent processes, leader and monitor (profile {}, domain {}); logs in "
         "{}\n",
         s.agents.count, o.dds.profile, o.dds.domain, logs.string());
-    if (!o.http.empty()) std::cerr << "flockmap run: live view at http://" << o.http << "/\n";
+    if (!o.http.empty()) {
+      const bool token = !http_token_file.empty() || std::getenv("FLOCKMAP_HTTP_TOKEN") != nullptr;
+      std::cerr << "flockmap run: live view at http://" << o.http << "/"
+                << (token ? " (open it with ?token=TOKEN)" : "") << "\n";
+    }
   }
 
   const bool tty = !o.quiet && isatty(STDERR_FILENO);
@@ -643,6 +663,9 @@ Action add_run_command(CLI::App& app) {
   run->add_flag("--ros2", opts->ros2,
                 "the monitor also publishes the map and the poses as ROS 2 topics "
                 "(flockmap-monitor --ros2; ros2/README.md)");
+  run->add_option("--http-token-file", opts->http_token_file,
+                  "the live view answers only requests with the token in FILE (or set "
+                  "FLOCKMAP_HTTP_TOKEN)");
   run->add_flag("--quiet", opts->quiet, "print nothing but errors");
   run->add_flag("--no-plots", opts->no_plots,
                 "do not draw the pictures (flockmap plot DIR draws them later)");

@@ -1,17 +1,23 @@
 #include "flockmap/monitor/live_view.hpp"
 
+#include <arpa/inet.h>
 #include <netdb.h>
+#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <condition_variable>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include <fmt/format.h>
 #include <httplib.h>
@@ -41,6 +47,10 @@ const char* reason_phrase(int status) {
   switch (status) {
     case 400:
       return "Bad Request";
+    case 401:
+      return "Unauthorized";
+    case 403:
+      return "Forbidden";
     case 404:
       return "Not Found";
     case 405:
@@ -109,7 +119,138 @@ std::string bind_failure(const HttpEndpoint& at) {
   }
 }
 
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool is_wildcard(const HttpEndpoint& at) { return at.host == "0.0.0.0" || at.host == "::"; }
+
+// "name:port" as a Host header has it: lower case, an IPv6 address in brackets.
+std::string host_key(const std::string& name, int port) {
+  const bool v6 = name.find(':') != std::string::npos;
+  return fmt::format(v6 ? "[{}]:{}" : "{}:{}", lower(name), port);
+}
+
+// A Host header value with its port (80 if it names none), lower case; "" if malformed.
+std::string normalised_host(const std::string& header) {
+  std::string h = lower(header);
+  if (h.empty()) return "";
+  const auto close = h.rfind(']');
+  const auto colon = h.rfind(':');
+  const bool has_port = colon != std::string::npos && (close == std::string::npos || colon > close);
+  if (!has_port) h += ":80";
+  return h;
+}
+
+// Whether `name` (a Host header's name part, IPv6 in brackets) is an IP address literal.
+bool address_literal(const std::string& name) {
+  in_addr v4{};
+  in6_addr v6{};
+  if (name.size() > 2 && name.front() == '[' && name.back() == ']') {
+    return inet_pton(AF_INET6, name.substr(1, name.size() - 2).c_str(), &v6) == 1;
+  }
+  return inet_pton(AF_INET, name.c_str(), &v4) == 1;
+}
+
+// Compares without stopping at the first difference (the time taken says nothing of the token).
+bool same_token(const std::string& given, const std::string& token) {
+  unsigned char diff = given.size() == token.size() ? 0 : 1;
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    diff |= static_cast<unsigned char>(given[i] ^ token[i % token.size()]);
+  }
+  return diff == 0;
+}
+
+// The token of a request: ?token=T, or an "Authorization: Bearer T" header.
+std::string token_of(const httplib::Request& req) {
+  if (req.has_param("token")) return req.get_param_value("token");
+  const std::string auth = req.get_header_value("Authorization");
+  const std::string scheme = "bearer ";
+  if (auth.size() > scheme.size() && lower(auth.substr(0, scheme.size())) == scheme) {
+    return auth.substr(scheme.size());
+  }
+  return "";
+}
+
 }  // namespace
+
+std::vector<std::string> allowed_hosts(const HttpEndpoint& at) {
+  std::vector<std::string> out = {host_key(at.host, at.port)};
+  auto add = [&out](const std::string& key) {
+    if (std::find(out.begin(), out.end(), key) == out.end()) out.push_back(key);
+  };
+  if (is_wildcard(at) || is_loopback(at)) {
+    add(host_key("localhost", at.port));
+    if (!is_wildcard(at)) {
+      add(host_key("127.0.0.1", at.port));
+      add(host_key("::1", at.port));
+    }
+  }
+  if (!is_loopback(at)) {
+    char name[256] = {};
+    if (gethostname(name, sizeof name - 1) == 0 && name[0] != '\0') add(host_key(name, at.port));
+  }
+  return out;
+}
+
+bool host_allowed(const std::string& host_header, const HttpEndpoint& at,
+                  const std::vector<std::string>& allowed) {
+  const std::string h = normalised_host(host_header);
+  if (h.empty()) return false;
+  if (std::find(allowed.begin(), allowed.end(), h) != allowed.end()) return true;
+  if (!is_wildcard(at)) return false;
+  const auto colon = h.rfind(':');
+  return h.substr(colon + 1) == std::to_string(at.port) && address_literal(h.substr(0, colon));
+}
+
+bool is_loopback(const HttpEndpoint& at) {
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* found = nullptr;
+  if (getaddrinfo(at.host.c_str(), nullptr, &hints, &found) != 0) return false;
+  bool all = found != nullptr;
+  for (const addrinfo* a = found; a != nullptr; a = a->ai_next) {
+    if (a->ai_family == AF_INET) {
+      const auto* v4 = reinterpret_cast<const sockaddr_in*>(a->ai_addr);
+      all = all && (ntohl(v4->sin_addr.s_addr) >> 24) == 127;
+    } else if (a->ai_family == AF_INET6) {
+      const auto* v6 = reinterpret_cast<const sockaddr_in6*>(a->ai_addr);
+      all = all && IN6_IS_ADDR_LOOPBACK(&v6->sin6_addr);
+    } else {
+      all = false;
+    }
+  }
+  freeaddrinfo(found);
+  return all;
+}
+
+std::string read_http_token(const std::string& token_file) {
+  std::string token;
+  std::string from;
+  if (!token_file.empty()) {
+    std::ifstream in(token_file);
+    if (!in) throw std::invalid_argument("cannot read the token file " + token_file);
+    std::getline(in, token);
+    from = "the token file " + token_file;
+  } else if (const char* env = std::getenv("FLOCKMAP_HTTP_TOKEN"); env != nullptr) {
+    token = env;
+    from = "FLOCKMAP_HTTP_TOKEN";
+  } else {
+    return "";
+  }
+  const auto first = token.find_first_not_of(" \t\r");
+  const auto last = token.find_last_not_of(" \t\r");
+  token = first == std::string::npos ? "" : token.substr(first, last - first + 1);
+  if (token.empty()) throw std::invalid_argument(from + " holds no token");
+  for (const char c : token) {
+    if (c < 0x21 || c > 0x7e) {
+      throw std::invalid_argument(from + ": the token must be printable ASCII without blanks");
+    }
+  }
+  return token;
+}
 
 HttpEndpoint parse_http_endpoint(const std::string& text) {
   const std::string expected = "expected ADDR:PORT, for instance 127.0.0.1:8080";
@@ -150,8 +291,13 @@ HttpEndpoint parse_http_endpoint(const std::string& text) {
 
 struct LiveView::Impl {
   Impl(const MonitorNode& node, const scenario::Scenario& s, const protocol::Schedule& schedule,
-       Options o)
-      : model(node, s, schedule), options(o), start(Clock::now()), last_build(start) {}
+       const HttpEndpoint& where, Options o)
+      : model(node, s, schedule),
+        options(std::move(o)),
+        at(where),
+        hosts(allowed_hosts(where)),
+        start(Clock::now()),
+        last_build(start) {}
 
   void publish(Clock::time_point now) {
     const double seconds = std::chrono::duration<double>(now - start).count();
@@ -175,6 +321,8 @@ struct LiveView::Impl {
   // The monitor's thread only.
   LiveSnapshot model;
   Options options;
+  HttpEndpoint at;
+  std::vector<std::string> hosts;  // the Host header values answered (allowed_hosts)
   Clock::time_point start, last_build;
 
   // Shared with the server's threads.
@@ -192,8 +340,10 @@ struct LiveView::Impl {
 };
 
 void LiveView::Impl::routes() {
-  server.set_default_headers(
-      {{"Cache-Control", "no-store"}, {"X-Content-Type-Options", "nosniff"}});
+  // No Referer: the page's address may hold its token.
+  server.set_default_headers({{"Cache-Control", "no-store"},
+                              {"X-Content-Type-Options", "nosniff"},
+                              {"Referrer-Policy", "no-referrer"}});
   server.set_payload_max_length(kMaxPayload);
   server.set_read_timeout(2);
   server.set_write_timeout(2);
@@ -208,17 +358,38 @@ void LiveView::Impl::routes() {
   // cpp-httplib takes ownership of the queue it gets here.
   server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
 
-  server.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+  server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     const bool get = req.method == "GET" || req.method == "HEAD";
     const auto length = req.get_header_value<std::uint64_t>("Content-Length");
     const bool too_many = req.headers.size() > kMaxHeaders;
-    if (get && length <= kMaxPayload && !too_many)
-      return httplib::Server::HandlerResponse::Unhandled;
-    res.status = !get ? (known_path(req.path) ? 405 : 404) : too_many ? 431 : 413;
-    if (res.status == 405) res.set_header("Allow", "GET, HEAD");
-    res.set_header("Connection", "close");  // its body, if any, stays unread
-    plain_error(res);
-    return httplib::Server::HandlerResponse::Handled;
+    if (!get || length > kMaxPayload || too_many) {
+      res.status = !get ? (known_path(req.path) ? 405 : 404) : too_many ? 431 : 413;
+      if (res.status == 405) res.set_header("Allow", "GET, HEAD");
+      res.set_header("Connection", "close");  // its body, if any, stays unread
+      plain_error(res);
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    // Only the names it is bound to: a page of another site whose name was made to resolve
+    // to this address (DNS rebinding) sends its own name, and gets nothing.
+    const std::string host = req.get_header_value("Host");
+    if (!host_allowed(host, at, hosts)) {
+      res.status = 403;
+      std::string names;
+      for (const auto& h : hosts) names += (names.empty() ? "" : ", ") + h;
+      plain_error(res, fmt::format("this live view answers only the Host names {} (got {})",
+                                   names, host.empty() ? "none" : "'" + host + "'"));
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (!options.token.empty() && !same_token(token_of(req), options.token)) {
+      res.status = 401;
+      res.set_header("WWW-Authenticate", "Bearer realm=\"flockmap live view\"");
+      plain_error(res, fmt::format("{} token: open http://{}/?token=TOKEN with the token the "
+                                   "monitor was given (--http-token-file or FLOCKMAP_HTTP_TOKEN)",
+                                   token_of(req).empty() ? "this live view needs its" : "wrong",
+                                   hosts.front()));
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
   });
   server.set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (res.body.empty()) plain_error(res);
@@ -291,7 +462,7 @@ LiveView::LiveView(const MonitorNode& node, const scenario::Scenario& s,
 
 LiveView::LiveView(const MonitorNode& node, const scenario::Scenario& s,
                    const protocol::Schedule& schedule, const HttpEndpoint& at, Options options)
-    : impl_(std::make_unique<Impl>(node, s, schedule, options)) {
+    : impl_(std::make_unique<Impl>(node, s, schedule, at, std::move(options))) {
   Impl& m = *impl_;
   m.publish(m.start);
   m.routes();
@@ -309,7 +480,17 @@ LiveView::LiveView(const MonitorNode& node, const scenario::Scenario& s,
     m.thread.join();
     throw ListenError(fmt::format("cannot listen on {}", shown(at)));
   }
-  spdlog::info("live view at http://{}/", shown(at));
+  spdlog::info("live view at http://{}/{}", shown(at),
+               m.options.token.empty() ? "" : " (open it with ?token=TOKEN)");
+  if (!is_loopback(at)) {
+    spdlog::warn("the live view listens on {}, not on loopback only: anyone who can reach it {}",
+                 shown(at),
+                 m.options.token.empty()
+                     ? "can watch this run (give it a token: --http-token-file FILE or "
+                       "FLOCKMAP_HTTP_TOKEN)"
+                     : "and has the token can watch this run; the token travels unencrypted "
+                       "(plain HTTP)");
+  }
 }
 
 LiveView::~LiveView() {

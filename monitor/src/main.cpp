@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "flockmap/runtime/process.hpp"
 #include "flockmap/dds/topics.hpp"
@@ -109,6 +110,10 @@ int main(int argc, char** argv) {
             }
           },
           "ADDR:PORT"));
+  std::string http_token_file;
+  app.add_option("--http-token-file", http_token_file,
+                 "the live view answers only requests with the token in FILE (its first line), "
+                 "as ?token=T or 'Authorization: Bearer T' (or set FLOCKMAP_HTTP_TOKEN)");
 
   bool ros2 = false;
   app.add_flag("--ros2", ros2,
@@ -144,10 +149,19 @@ int main(int argc, char** argv) {
       node.restore(resumed.node);
     }
     std::unique_ptr<monitor::LiveView> live;  // listening before DDS starts, up until we return
+    if (!http_token_file.empty() && http.empty()) {
+      throw scenario::ScenarioError("command line", "--http-token-file", "needs --http");
+    }
     if (!http.empty()) {
+      monitor::LiveView::Options live_options;
       try {
-        live = std::make_unique<monitor::LiveView>(node, s, schedule,
-                                                   monitor::parse_http_endpoint(http));
+        live_options.token = monitor::read_http_token(http_token_file);
+      } catch (const std::invalid_argument& e) {
+        throw scenario::ScenarioError("command line", "--http-token-file", e.what());
+      }
+      try {
+        live = std::make_unique<monitor::LiveView>(
+            node, s, schedule, monitor::parse_http_endpoint(http), std::move(live_options));
       } catch (const monitor::ListenError& e) {
         throw scenario::ScenarioError("command line", "--http", e.what());
       }

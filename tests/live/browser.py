@@ -16,6 +16,7 @@ import json
 import os
 import sys
 import time
+import urllib.parse
 import urllib.request
 
 # The flags every Chromium we start gets (the project's rules for a browser on this machine),
@@ -84,8 +85,11 @@ class Driver:
 
 
 def server_step(page_url):
+    # The snapshot beside the page, with the page's query (its token, if any).
+    parts = urllib.parse.urlsplit(page_url)
+    url = urllib.parse.urlunsplit(parts._replace(path="/snapshot"))
     try:
-        with urllib.request.urlopen(page_url.rstrip("/") + "/snapshot", timeout=2) as r:
+        with urllib.request.urlopen(url, timeout=2) as r:
             return json.loads(r.read())["step"]
     except Exception:  # not up yet
         return -1

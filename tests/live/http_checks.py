@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Checks the live view's HTTP answers, good and bad, against a running monitor.
 
-usage: http_checks.py HOST PORT
+usage: http_checks.py HOST PORT [TOKEN]
+
+With TOKEN (the live view's --http-token-file), every request carries it (?token=) but those
+that show a missing or wrong one refused; the Host header checks run either way.
 
 Prints one "ok"/"FAIL" line per check and exits with the number of failures.
 """
@@ -11,10 +14,13 @@ import socket
 import sys
 import time
 import urllib.error
+import urllib.parse
 import urllib.request
 
 host, port = sys.argv[1], int(sys.argv[2])
+token = sys.argv[3] if len(sys.argv) > 3 else ""
 base = f"http://{host}:{port}"
+hostport = f"{host}:{port}"
 failures = 0
 
 
@@ -24,9 +30,17 @@ def check(what, ok, detail=""):
     failures += 0 if ok else 1
 
 
-def request(method, path, body=None, headers=None):
+def tokened(path):
+    """The path with the token as a query parameter (if there is a token)."""
+    if not token:
+        return path
+    return path + ("&" if "?" in path else "?") + "token=" + urllib.parse.quote(token)
+
+
+def request(method, path, body=None, headers=None, with_token=True):
     """(status, headers, body) of one request; 4xx/5xx are answers too."""
-    req = urllib.request.Request(base + path, data=body, method=method, headers=headers or {})
+    url = base + (tokened(path) if with_token else path)
+    req = urllib.request.Request(url, data=body, method=method, headers=headers or {})
     try:
         with urllib.request.urlopen(req, timeout=10) as r:
             return r.status, r.headers, r.read()
@@ -82,7 +96,7 @@ check("the page's policy forbids anything but itself", "default-src 'none'" in
       headers.get("Content-Security-Policy", ""), headers.get("Content-Security-Policy", ""))
 
 with socket.create_connection((host, port), timeout=5) as s:
-    s.sendall(f"GET /events HTTP/1.1\r\nHost: {host}\r\nAccept: text/event-stream\r\n\r\n".encode())
+    s.sendall(f"GET {tokened('/events')} HTTP/1.1\r\nHost: {hostport}\r\nAccept: text/event-stream\r\n\r\n".encode())
     got = b""
     deadline = time.time() + 5
     while len(re.findall(rb"data: \{.*?\}\n", got)) < 1 and time.time() < deadline:
@@ -100,6 +114,48 @@ try:
 except (IndexError, ValueError) as e:
     check("an event is the JSON snapshot", False, str(e))
 
+# Only the names it is bound to (no DNS rebinding), and only with its token.
+def plain(status_body):
+    return status_body[2].decode("utf-8", "replace").strip().replace("\n", " / ")
+
+
+for name in (f"localhost:{port}", f"LocalHost:{port}", hostport):
+    status = request("GET", "/snapshot", headers={"Host": name})[0]
+    check(f"Host {name}: 200", status == 200, str(status))
+for name in (f"rebound.example:{port}", f"{host}.nip.io:{port}", f"{host}:{port + 1}", host,
+             f"localhost.rebound.example:{port}"):
+    answer = request("GET", "/snapshot", headers={"Host": name})
+    check(f"Host {name}: 403, saying which names it answers", answer[0] == 403 and
+          "answers only the Host names" in plain(answer), f"{answer[0]}: {plain(answer)}")
+answer = request("GET", "/", headers={"Host": f"rebound.example:{port}"})
+check("the page, for Host rebound.example: 403 and no page", answer[0] == 403 and
+      b"<html" not in answer[2].lower(), str(answer[0]))
+line = raw(b"GET " + tokened("/snapshot").encode() + b" HTTP/1.0\r\n\r\n")
+check("no Host header at all: 403", status_of(line) == 403, line)
+if token:
+    answer = request("GET", "/snapshot", with_token=False)
+    check("no token: 401, saying that it needs one", answer[0] == 401 and "needs its token" in
+          plain(answer), f"{answer[0]}: {plain(answer)}")
+    for path in ("/", "/events"):
+        status = request("GET", path, with_token=False)[0]
+        check(f"no token, {path}: 401", status == 401, str(status))
+    answer = request("GET", "/snapshot?token=" + urllib.parse.quote(token + "x"), with_token=False)
+    check("a wrong token: 401, saying it is wrong", answer[0] == 401 and "wrong token" in
+          plain(answer), f"{answer[0]}: {plain(answer)}")
+    status = request("GET", "/snapshot?token=" + urllib.parse.quote(token[:-1]), with_token=False)[0]
+    check("the token less its last character: 401", status == 401, str(status))
+    status = request("GET", "/snapshot", headers={"Authorization": "Bearer wrong"},
+                     with_token=False)[0]
+    check("a wrong token in an Authorization header: 401", status == 401, str(status))
+    status = request("GET", "/snapshot", headers={"Authorization": "Bearer " + token},
+                     with_token=False)[0]
+    check("the token in an Authorization header: 200", status == 200, str(status))
+    status, _, page = request("GET", "/")
+    check("the page with ?token=: 200, and it passes the token on", status == 200 and
+          b"withToken(\"events\")" in page, str(status))
+    answer = request("GET", "/snapshot", headers={"Host": f"rebound.example:{port}"})
+    check("the right token for the wrong Host: 403 all the same", answer[0] == 403, str(answer[0]))
+
 # The bad ones: each a 4xx answer, never a crash.
 status = request("GET", "/no/such/page")[0]
 check("unknown path: 404", status == 404, str(status))
@@ -115,13 +171,13 @@ status = request("POST", "/nowhere", b"x")[0]
 check("POST to an unknown path: 404", status == 404, str(status))
 line = raw(b"GET /" + b"a" * 20000 + b" HTTP/1.1\r\nHost: x\r\n\r\n")
 check("a 20 kB request line: 4xx", 400 <= status_of(line) < 500, line)
-line = raw(b"GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + b"b" * 20000 + b"\r\n\r\n")
+line = raw(b"GET " + tokened("/").encode() + b" HTTP/1.1\r\nHost: " + hostport.encode() + b"\r\nX-Big: " + b"b" * 20000 + b"\r\n\r\n")
 check("a 20 kB header: 4xx", 400 <= status_of(line) < 500, line)
-line = raw(b"GET / HTTP/1.1\r\nHost: x\r\n" + b"".join(b"X-%d: y\r\n" % i for i in range(2000)) + b"\r\n")
+line = raw(b"GET " + tokened("/").encode() + b" HTTP/1.1\r\nHost: " + hostport.encode() + b"\r\n" + b"".join(b"X-%d: y\r\n" % i for i in range(2000)) + b"\r\n")
 check("2000 headers: 4xx", 400 <= status_of(line) < 500 or line == "", line or "closed")
-line = raw(b"GET /snapshot HTTP/1.1\r\nHost: x\r\nContent-Length: 10000000\r\n\r\n" + b"z" * 1000)
+line = raw(b"GET " + tokened("/snapshot").encode() + b" HTTP/1.1\r\nHost: " + hostport.encode() + b"\r\nContent-Length: 10000000\r\n\r\n" + b"z" * 1000)
 check("GET with a 10 MB body announced: 413", status_of(line) == 413, line)
-line = raw(b"POST / HTTP/1.1\r\nHost: x\r\nContent-Length: 10000000\r\n\r\n" + b"z" * 1000)
+line = raw(b"POST " + tokened("/").encode() + b" HTTP/1.1\r\nHost: " + hostport.encode() + b"\r\nContent-Length: 10000000\r\n\r\n" + b"z" * 1000)
 check("POST with a 10 MB body announced: 4xx", 400 <= status_of(line) < 500, line)
 line = raw(b"GARBAGE\r\n\r\n")
 check("a malformed request line: 400", status_of(line) == 400, line)
@@ -129,11 +185,11 @@ line = raw(b"GET / HTTP/9.9\r\n\r\n")
 check("an unknown HTTP version: 4xx", 400 <= status_of(line) < 500, line)
 line = raw(bytes(range(256)) * 4 + b"\r\n\r\n")
 check("binary junk: 4xx or closed", line == "" or 400 <= status_of(line) < 500, line or "closed")
-line = raw(b"GET / HTTP/1.1\r\nHost: x\r\nContent-Length: -5\r\n\r\n")
+line = raw(b"GET " + tokened("/").encode() + b" HTTP/1.1\r\nHost: " + hostport.encode() + b"\r\nContent-Length: -5\r\n\r\n")
 check("a negative Content-Length: 4xx", 400 <= status_of(line) < 500, line)
 # A client that sends half a request and stops, while others are served.
 lazy = socket.create_connection((host, port), timeout=5)
-lazy.sendall(b"GET /snapshot HTTP/1.1\r\nHost: x\r\n")
+lazy.sendall(b"GET " + tokened("/snapshot").encode() + b" HTTP/1.1\r\nHost: " + hostport.encode() + b"\r\n")
 status = request("GET", "/snapshot")[0]
 check("served while another client stalls mid-request", status == 200, str(status))
 lazy.close()
@@ -141,7 +197,7 @@ lazy.close()
 streams = []
 for _ in range(12):
     s = socket.create_connection((host, port), timeout=5)
-    s.sendall(f"GET /events HTTP/1.1\r\nHost: {host}\r\n\r\n".encode())
+    s.sendall(f"GET {tokened('/events')} HTTP/1.1\r\nHost: {hostport}\r\n\r\n".encode())
     streams.append(s)
 codes = []
 for s in streams:
@@ -156,7 +212,7 @@ check("/snapshot answers with the streams open", status == 200, str(status))
 for s in streams:
     s.close()
 time.sleep(0.5)
-status = status_of(raw(b"GET /events HTTP/1.1\r\nHost: x\r\n\r\n"))
+status = status_of(raw(b"GET " + tokened("/events").encode() + b" HTTP/1.1\r\nHost: " + hostport.encode() + b"\r\n\r\n"))
 check("a stream can be opened again once they are closed", status == 200, str(status))
 
 sys.exit(failures)

@@ -3,11 +3,14 @@
 # filling in (its step counter and known-cell count advance), /snapshot gives JSON with an
 # increasing step, bad requests get 4xx answers and the monitor survives them, a second
 # server on the same port is bad input (exit 2), and the server goes away with the monitor.
+# The live view runs with a token (--http-token-file): the page is opened with it in its URL,
+# and http_checks.py shows requests without it, with a wrong one or with a Host header of
+# another name refused. A monitor bound to 0.0.0.0 warns that it is not on loopback.
 # Screenshots of the page at two moments are kept (the path is printed).
-# usage (inside scripts/netns-run): live_view.sh BIN_DIR SOURCE_DIR DOMAIN
+# usage (inside scripts/netns-run): live_view.sh BIN_DIR SOURCE_DIR DOMAIN SPARE_DOMAIN
 source "$(dirname "$0")/../dds/lib.sh"
 here=$(cd "$(dirname "$0")" && pwd)
-bin=$1 src=$2 domain=$3
+bin=$1 src=$2 domain=$3 spare_domain=$4
 port=8089
 driver_port=9515
 base=http://127.0.0.1:$port
@@ -23,9 +26,12 @@ for tool in chromium chromedriver; do
 done
 # Long enough to watch: about 25 s on 2 cores.
 short_scenario "$src" 4000 "$work/s.yaml" || exit 1
+token=$(python3 -c 'import secrets; print(secrets.token_urlsafe(24))')
+printf '%s\n' "$token" >"$work/token"
+chmod 600 "$work/token"
 
 snapshot() {  # snapshot PYTHON_EXPRESSION_ON_m: prints it, or nothing if there is no answer
-  python3 - "$base/snapshot" "$1" <<'EOF' 2>/dev/null
+  python3 - "$base/snapshot?token=$token" "$1" <<'EOF' 2>/dev/null
 import json, sys, urllib.request
 m = json.load(urllib.request.urlopen(sys.argv[1], timeout=5))
 print(eval(sys.argv[2]))
@@ -42,7 +48,7 @@ HOME=$work/browser setsid nice -n 10 timeout 150 chromedriver --port=$driver_por
 driver=$!
 cleanup_pids+=(-$driver)
 HOME=$work/browser nice -n 10 timeout 140 python3 "$here/browser.py" "http://127.0.0.1:$driver_port" \
-  "$base/" "$work/browser" 400 4 >"$work/browser/result.json" 2>"$work/browser/err" &
+  "$base/?token=$token" "$work/browser" 400 4 >"$work/browser/result.json" 2>"$work/browser/err" &
 browser=$!
 cleanup_pids+=(-$browser)  # timeout leads a process group of its own
 for _ in $(seq 1 300); do
@@ -53,7 +59,8 @@ done
 check "headless Chromium is up ($(elapsed))" test -f "$work/browser/ready"
 
 timeout 150 "$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/run" --domain "$domain" \
-  --http "127.0.0.1:$port" --no-plots >"$work/run.out" 2>"$work/run.err" &
+  --http "127.0.0.1:$port" --http-token-file "$work/token" --no-plots >"$work/run.out" \
+  2>"$work/run.err" &
 run=$!
 cleanup_pids+=(-$run)
 
@@ -88,9 +95,44 @@ check "--http 127.0.0.1:99999: exit 2 (got $rc), names the option" \
   bash -c "[[ $rc -eq 2 ]] && grep -q -- '--http' '$work/third.err'"
 sed 's/^/       /' "$work/third.err"
 
+# A token file that is not there is bad input, named (exit 2), before anything listens.
+timeout 20 "$bin/flockmap-monitor" --scenario "$work/s.yaml" --out "$work/fourth" \
+  --domain "$spare_domain" --http "127.0.0.1:$((port + 1))" --http-token-file "$work/no-such" \
+  >/dev/null 2>"$work/fourth.err"
+rc=$?
+check "--http-token-file of a missing file: exit 2 (got $rc), names the option and the file" \
+  bash -c "[[ $rc -eq 2 ]] && grep -q -- '--http-token-file: cannot read the token file $work/no-such' '$work/fourth.err'"
+sed 's/^/       /' "$work/fourth.err"
+# Bound to every address (0.0.0.0: inside this test's namespace, loopback all the same), a
+# monitor warns; it answers an address literal as Host, not another name.
+timeout 60 "$bin/flockmap-monitor" --scenario "$work/s.yaml" --out "$work/fifth" \
+  --domain "$spare_domain" --http "0.0.0.0:$((port + 1))" >/dev/null 2>"$work/fifth.err" &
+fifth=$!
+cleanup_pids+=($fifth)
+for _ in $(seq 1 100); do
+  grep -q "live view at" "$work/fifth.err" && break
+  sleep 0.1
+done
+check "bound to 0.0.0.0, the monitor warns that it is not on loopback only" \
+  grep -q "warning.*the live view listens on 0.0.0.0:$((port + 1)), not on loopback only" "$work/fifth.err"
+grep "not on loopback" "$work/fifth.err" | sed 's/^/       /'
+host_status() {  # host_status PORT HOST: the status of GET /snapshot with that Host header
+  python3 - "$1" "$2" <<'EOF'
+import http.client, sys
+c = http.client.HTTPConnection("127.0.0.1", int(sys.argv[1]), timeout=5)
+c.request("GET", "/snapshot", headers={"Host": sys.argv[2]})
+print(c.getresponse().status)
+EOF
+}
+check "and answers Host 127.0.0.1:$((port + 1))" test "$(host_status $((port + 1)) 127.0.0.1:$((port + 1)))" = 200
+check "and refuses Host rebound.example:$((port + 1)) (403)" \
+  test "$(host_status $((port + 1)) rebound.example:$((port + 1)))" = 403
+kill -TERM $fifth 2>/dev/null
+wait $fifth 2>/dev/null
+
 # HTTP, good and bad requests, while the swarm runs.
 echo "HTTP checks ($(elapsed)):"
-nice -n 10 timeout 60 python3 "$here/http_checks.py" 127.0.0.1 $port >"$work/http.out" 2>&1
+nice -n 10 timeout 60 python3 "$here/http_checks.py" 127.0.0.1 $port "$token" >"$work/http.out" 2>&1
 rc=$?
 sed 's/^/     /' "$work/http.out"
 check "every HTTP check passed ($rc failed)" test $rc -eq 0
@@ -124,7 +166,7 @@ if [[ $rc -eq 0 ]]; then
   check "the page lists every agent, alive" \
     test "$(json "$work/browser/result.json" '",".join(m["first"]["agents"])')" = "alive,alive,alive,alive,alive,alive,alive"
   check "the page loaded nothing from elsewhere" \
-    test "$(json "$work/browser/result.json" 'sum(1 for r in m["resources"] if r and not (r.startswith("http://127.0.0.1:'$port'/") or r.startswith("data:") or r in ("events", "snapshot")))')" -eq 0
+    test "$(json "$work/browser/result.json" 'sum(1 for r in m["resources"] if r and not (r.startswith("http://127.0.0.1:'$port'/") or r.startswith("data:") or r.split("?")[0] in ("events", "snapshot")))')" -eq 0
   check "no errors in the page's console" test "$(json "$work/browser/result.json" 'len(m["errors"])')" -eq 0
   json "$work/browser/result.json" '"\n".join("       console: " + e for e in m["errors"])' | grep . || true
   for i in 1 2; do
