@@ -269,16 +269,17 @@ int run_swarm(const RunOptions& given) {
     }
   }
   std::string http_token_file;
-  if (!o.http_token_file.empty()) {
-    if (o.http.empty()) {
-      throw scenario::ScenarioError("command line", "--http-token-file", "needs --http");
-    }
+  bool http_token = false;
+  if (!o.http_token_file.empty() && o.http.empty()) {
+    throw scenario::ScenarioError("command line", "--http-token-file", "needs --http");
+  }
+  if (!o.http.empty()) {
     try {
-      monitor::read_http_token(o.http_token_file);  // before anything starts
+      http_token = !monitor::read_http_token(o.http_token_file).empty();  // before anything starts
     } catch (const std::invalid_argument& e) {
       throw scenario::ScenarioError("command line", "--http-token-file", e.what());
     }
-    http_token_file = fs::absolute(o.http_token_file).string();
+    if (!o.http_token_file.empty()) http_token_file = fs::absolute(o.http_token_file).string();
   }
   const auto run_started = fs::file_time_type::clock::now() - std::chrono::seconds(1);
   const fs::path out = prepare_out_dir(o.out, s, "run");
@@ -361,9 +362,8 @@ int run_swarm(const RunOptions& given) {
         "{}\n",
         s.agents.count, o.dds.profile, o.dds.domain, logs.string());
     if (!o.http.empty()) {
-      const bool token = !http_token_file.empty() || std::getenv("FLOCKMAP_HTTP_TOKEN") != nullptr;
       std::cerr << "flockmap run: live view at http://" << o.http << "/"
-                << (token ? " (open it with ?token=TOKEN)" : "") << "\n";
+                << (http_token ? " (open it with ?token=TOKEN)" : "") << "\n";
     }
   }
 

@@ -234,7 +234,7 @@ std::string read_http_token(const std::string& token_file) {
     if (!in) throw std::invalid_argument("cannot read the token file " + token_file);
     std::getline(in, token);
     from = "the token file " + token_file;
-  } else if (const char* env = std::getenv("FLOCKMAP_HTTP_TOKEN"); env != nullptr) {
+  } else if (const char* env = std::getenv("FLOCKMAP_HTTP_TOKEN"); env != nullptr && *env != 0) {
     token = env;
     from = "FLOCKMAP_HTTP_TOKEN";
   } else {

@@ -38,7 +38,7 @@ bool host_allowed(const std::string& host_header, const HttpEndpoint& at,
 bool is_loopback(const HttpEndpoint& at);
 
 /// The token of --http-token-file FILE (its first line, without surrounding blanks), or else
-/// of the environment variable FLOCKMAP_HTTP_TOKEN; "" for none. Throws std::invalid_argument
+/// of the environment variable FLOCKMAP_HTTP_TOKEN (unless empty); "" for none. Throws std::invalid_argument
 /// if the file cannot be read or holds no token.
 std::string read_http_token(const std::string& token_file);
 
