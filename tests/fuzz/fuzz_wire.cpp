@@ -34,7 +34,11 @@ void take_in(const Msg& m, protocol::Mailbox& mailbox) {
 template <class PubSub, class Wire, class Msg>
 int fuzz_agent_topic(const std::uint8_t* data, std::size_t size) {
   auto& type = registered_type<PubSub>();  // the type support DdsBus registers
-  static Wire w;  // reused, as a reader reuses its sample (bus_impl.hpp)
+  // A fresh object for every input, not one reused as the readers do (bus_impl.hpp): in a
+  // reused one, a read past a sequence's end stays inside the capacity an earlier input left,
+  // where AddressSanitizer cannot see it (a sequence shorter than its parallel ones, with
+  // check_cells' length check removed, went unnoticed that way).
+  Wire w;
   if (!deserialize(type, data, size, w)) return 0;
   const Limits& l = paper_limits();
   Msg m;
@@ -72,7 +76,7 @@ int fuzz_agent_topic(const std::uint8_t* data, std::size_t size) {
 
 [[maybe_unused]] int track(const std::uint8_t* d, std::size_t n) {
   auto& type = registered_type<wire::PoseTrackPubSubType>();
-  static wire::PoseTrack w;
+  wire::PoseTrack w;  // fresh: see fuzz_agent_topic
   if (!deserialize(type, d, n, w)) return 0;
   const Limits& l = paper_limits();
   std::vector<protocol::Pose> poses;
@@ -87,7 +91,7 @@ int fuzz_agent_topic(const std::uint8_t* data, std::size_t size) {
 
 [[maybe_unused]] int leader_command(const std::uint8_t* d, std::size_t n) {
   auto& type = registered_type<wire::LeaderCommandPubSubType>();
-  static wire::LeaderCommand w;
+  wire::LeaderCommand w;  // fresh: see fuzz_agent_topic
   if (!deserialize(type, d, n, w)) return 0;
   protocol::LeaderCommand m;
   if (!dds::from_wire(w, paper_limits(), m).empty()) return 0;
@@ -98,7 +102,7 @@ int fuzz_agent_topic(const std::uint8_t* data, std::size_t size) {
 
 [[maybe_unused]] int leader_state(const std::uint8_t* d, std::size_t n) {
   auto& type = registered_type<wire::LeaderStatePubSubType>();
-  static wire::LeaderState w;
+  wire::LeaderState w;  // fresh: see fuzz_agent_topic
   if (!deserialize(type, d, n, w)) return 0;
   protocol::LeaderState m;
   if (!dds::from_wire(w, paper_limits(), m).empty()) return 0;
@@ -112,7 +116,7 @@ int fuzz_agent_topic(const std::uint8_t* data, std::size_t size) {
 // scenario::first_difference).
 [[maybe_unused]] int config(const std::uint8_t* d, std::size_t n) {
   auto& type = registered_type<wire::ProcessConfigPubSubType>();
-  static wire::ProcessConfig w;
+  wire::ProcessConfig w;  // fresh: see fuzz_agent_topic
   if (!deserialize(type, d, n, w)) return 0;
   if (w.scenario().size() > dds::kMaxScenarioBytes) return 0;
   static const std::string own = scenario::to_yaml(scenario::builtin_paper_scenario());
@@ -124,7 +128,7 @@ int fuzz_agent_topic(const std::uint8_t* data, std::size_t size) {
 // flockmap/map: the leader reads only the step of the monitor's map.
 [[maybe_unused]] int map(const std::uint8_t* d, std::size_t n) {
   auto& type = registered_type<wire::GlobalMapPubSubType>();
-  static wire::GlobalMap w;
+  wire::GlobalMap w;  // fresh: see fuzz_agent_topic
   if (!deserialize(type, d, n, w)) return 0;
   const bool in_range = w.step() >= 0 && w.step() < paper_limits().steps;
   (void)in_range;
