@@ -288,3 +288,51 @@ TEST_CASE("handovers of the informed role travel in commands, poses and tracks",
   wc.handover_from({1});
   CHECK(dds::from_wire(wc, limits(), back).find("mismatched length") != std::string::npos);
 }
+
+TEST_CASE("cell sequences shorter or longer than their cell ids are refused", "[dds][convert]") {
+  // What fuzz_wire_iterate, _measurement and _estimate found at once with the length check
+  // removed: the per-cell loops read past a shorter sequence.
+  const dds::Limits l = limits();
+  protocol::Iterate it;
+  it.agent = 2;
+  it.step = 10;
+  it.round = 3;
+  it.cells = {{4, 0.5, 1.0, 0.1}, {9, 0.25, 2.0, 0.2}};
+  wire::Iterate wi;
+  protocol::Iterate iback;
+  for (int seq = 0; seq < 3; ++seq) {
+    for (const bool shorter : {true, false}) {
+      dds::to_wire(it, wi);
+      REQUIRE(dds::from_wire(wi, l, iback).empty());
+      std::vector<double>& v = seq == 0 ? wi.x() : seq == 1 ? wi.y() : wi.variance();
+      if (shorter) {
+        v.pop_back();
+      } else {
+        v.push_back(0.5);
+      }
+      CHECK(dds::from_wire(wi, l, iback).find("mismatched length") != std::string::npos);
+    }
+  }
+
+  protocol::MeasurementReport m{2, 10, {{4, 0.5, 0.1}, {9, 0.25, 0.2}}};
+  wire::MeasurementReport wm;
+  protocol::MeasurementReport mback;
+  dds::to_wire(m, wm);
+  REQUIRE(dds::from_wire(wm, l, mback).empty());
+  wm.variance().pop_back();
+  CHECK(dds::from_wire(wm, l, mback).find("mismatched length") != std::string::npos);
+  dds::to_wire(m, wm);
+  wm.value().push_back(1.0);
+  CHECK(dds::from_wire(wm, l, mback).find("mismatched length") != std::string::npos);
+
+  protocol::EstimateReport e{2, 10, {{4, 0.5, 1.0}, {9, 0.25, 2.0}}};
+  wire::EstimateReport we;
+  protocol::EstimateReport eback;
+  dds::to_wire(e, we);
+  REQUIRE(dds::from_wire(we, l, eback).empty());
+  we.confidence().pop_back();
+  CHECK(dds::from_wire(we, l, eback).find("mismatched length") != std::string::npos);
+  dds::to_wire(e, we);
+  we.estimate().push_back(1.0);
+  CHECK(dds::from_wire(we, l, eback).find("mismatched length") != std::string::npos);
+}
