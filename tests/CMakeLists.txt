@@ -202,6 +202,9 @@ if(FLOCKMAP_SANITIZE STREQUAL "address")
                           dds_process_bad_input)
   set_property(TEST ${FLOCKMAP_ASAN_TESTS} APPEND PROPERTY LABELS asan)
   set_tests_properties(${FLOCKMAP_ASAN_TESTS} PROPERTIES TIMEOUT 600)
+  # The instrumented monitor was not up within the 8 s of hostile samples once in 3 runs at
+  # load 10 (it counted none): 20 s, the same samples for longer.
+  set_tests_properties(dds_chaos PROPERTIES ENVIRONMENT "FLOCKMAP_TEST_CHAOS_SECONDS=20")
 endif()
 
 # The libFuzzer targets, only in the fuzz build (FLOCKMAP_FUZZ, scripts/build-fuzz.sh; label

@@ -6,7 +6,9 @@ source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3 chaos=$4
 short_scenario "$src" 600 "$work/s.yaml" || exit 1
 
-"$chaos" "$domain" 8 7 483 >"$work/chaos.out" 2>&1 &
+# 8 s of hostile samples (FLOCKMAP_TEST_CHAOS_SECONDS: longer in the AddressSanitizer build,
+# whose monitor may not be up within 8 s under load; tests/CMakeLists.txt).
+"$chaos" "$domain" "${FLOCKMAP_TEST_CHAOS_SECONDS:-8}" 7 483 >"$work/chaos.out" 2>&1 &
 chaos_pid=$!
 cleanup_pids+=($chaos_pid)
 sleep 0.5
