@@ -51,6 +51,7 @@ struct RunOptions {
   std::string out;
   std::string http;
   bool ros2 = false;
+  std::string http_token_file;
   bool quiet = false;
   bool no_plots = false;
 };
@@ -268,6 +269,19 @@ int run_swarm(const RunOptions& given) {
       throw scenario::ScenarioError("command line", "--http", e.what());
     }
   }
+  std::string http_token_file;
+  bool http_token = false;
+  if (!o.http_token_file.empty() && o.http.empty()) {
+    throw scenario::ScenarioError("command line", "--http-token-file", "needs --http");
+  }
+  if (!o.http.empty()) {
+    try {
+      http_token = !monitor::read_http_token(o.http_token_file).empty();  // before anything starts
+    } catch (const std::invalid_argument& e) {
+      throw scenario::ScenarioError("command line", "--http-token-file", e.what());
+    }
+    if (!o.http_token_file.empty()) http_token_file = fs::absolute(o.http_token_file).string();
+  }
   const auto run_started = fs::file_time_type::clock::now() - std::chrono::seconds(1);
   const fs::path out = prepare_out_dir(o.out, s, "run");
   const fs::path logs = out / "logs";
@@ -319,6 +333,9 @@ int run_swarm(const RunOptions& given) {
   std::vector<std::string> monitor_extra = {"--out", out.string()};
   if (!o.http.empty()) monitor_extra.insert(monitor_extra.end(), {"--http", o.http});
   if (o.ros2) monitor_extra.push_back("--ros2");
+  if (!http_token_file.empty()) {
+    monitor_extra.insert(monitor_extra.end(), {"--http-token-file", http_token_file});
+  }
   children.push_back({"monitor",
                       spawn(args({(bin / "flockmap-monitor").string()}, monitor_extra),
                             logs / "monitor.log", pipe_fds[1]),
@@ -345,7 +362,10 @@ int run_swarm(const RunOptions& given) {
         "flockmap run: {} agent processes, leader and monitor (profile {}, domain {}); logs in "
         "{}\n",
         s.agents.count, o.dds.profile, o.dds.domain, logs.string());
-    if (!o.http.empty()) std::cerr << "flockmap run: live view at http://" << o.http << "/\n";
+    if (!o.http.empty()) {
+      std::cerr << "flockmap run: live view at http://" << o.http << "/"
+                << (http_token ? " (open it with ?token=TOKEN)" : "") << "\n";
+    }
   }
 
   const bool tty = !o.quiet && isatty(STDERR_FILENO);
@@ -653,6 +673,9 @@ Action add_run_command(CLI::App& app) {
   run->add_flag("--ros2", opts->ros2,
                 "the monitor also publishes the map and the poses as ROS 2 topics "
                 "(flockmap-monitor --ros2; ros2/README.md)");
+  run->add_option("--http-token-file", opts->http_token_file,
+                  "the live view answers only requests with the token in FILE (or set "
+                  "FLOCKMAP_HTTP_TOKEN)");
   run->add_flag("--quiet", opts->quiet, "print nothing but errors");
   run->add_flag("--no-plots", opts->no_plots,
                 "do not draw the pictures (flockmap plot DIR draws them later)");
