@@ -7,7 +7,8 @@
 #   during the run; while it runs: a tool with the tool certificate reads the map, one without
 #   reads nothing; what each certificate may create (agent 2's cannot write for agent 3);
 #   agent 2's certificate writing poses that claim to be agent 3 in its own partition; and
-#   /dev/shm searched for the map's doubles: none found;
+#   /dev/shm searched for the map's doubles: none found (the swarm does use shared memory,
+#   with only protected messages in it, in files that it makes readable by its user alone);
 # - the secure run exits 0 with map.csv, trajectories.csv and series.csv byte-identical to the
 #   plain run's and flockmap sim's.
 # usage (inside scripts/netns-run): secure_run.sh BIN_DIR SOURCE_DIR DOMAIN CHAOS_PUBLISHER
@@ -45,19 +46,29 @@ map_n=$(wc -l <"$work/map.patterns") pose_n=$(wc -l <"$work/pose.patterns")
 echo "searching /dev/shm for $map_n of the map's doubles and $pose_n of the poses'"
 
 # scan_shm OUT: every 0.3 s until killed, what /dev/shm holds of the patterns, into OUT.map
-# and OUT.pose
+# and OUT.pose, and the mode of every shared-memory file the swarm's processes have mapped
+# (not the impostors': they make world-readable segments of their own) into OUT.modes
 scan_shm() {
   : >"$1.map"
   : >"$1.pose"
+  : >"$1.modes"
   while true; do
     cat /dev/shm/* 2>/dev/null >"$1.now"
     LC_ALL=C grep -a -o -F -f "$work/map.patterns" "$1.now" >>"$1.map"
     LC_ALL=C grep -a -o -F -f "$work/pose.patterns" "$1.now" >>"$1.pose"
     rm -f "$1.now"
+    for pid in $(pgrep -f 'bin/flockmap-(agent|leader|monitor) '); do
+      grep -o '/dev/shm/fastrtps_[^ ]*' "/proc/$pid/maps" 2>/dev/null | sort -u |
+        xargs -r stat -c '%a %n' 2>/dev/null >>"$1.modes"
+    done
     sleep 0.3
   done
 }
 found() { LC_ALL=C sort -u "$1" | grep -c . ; }
+# modes OUT: "A of B" for the shared-memory files mapped that other users could read, of all
+modes() {
+  printf '%s of %s' "$(LC_ALL=C sort -u "$1" | grep -vc '^600 ')" "$(LC_ALL=C sort -u "$1" | grep -c .)"
+}
 
 # 1. The plain run (the positive control of the search).
 scan_shm "$work/plain.shm" &
@@ -74,6 +85,9 @@ check "plain run: map.csv is byte-identical to flockmap sim's" cmp "$work/plain/
 pm=$(found "$work/plain.shm.map") pp=$(found "$work/plain.shm.pose")
 check "plain run: /dev/shm held the swarm's doubles while it ran (the map's: $pm of $map_n, the poses': $pp of $pose_n)" \
   test $((pm + pp)) -gt 0
+pmodes=$(modes "$work/plain.shm.modes")
+check "plain run: the swarm's shared-memory files are readable by other users ($pmodes)" \
+  grep -q '^644 ' "$work/plain.shm.modes"
 check "plain run: flockmap run says anyone on the domain can speak for any process" \
   grep -q "without --secure anyone on DDS domain $domain can speak for any process" "$work/plain.out"
 check "plain run: so does each process's log (agent 0's)" \
@@ -179,6 +193,9 @@ check "no process saw two live participants with one name (the impostors were ne
 sm=$(found "$work/secure.shm.map") sp=$(found "$work/secure.shm.pose")
 check "secure run: /dev/shm held none of them (the map's: $sm of $map_n, the poses': $sp of $pose_n)" \
   test $((sm + sp)) -eq 0
+smodes=$(modes "$work/secure.shm.modes")
+check "secure run: the swarm used shared memory, none of its files readable by other users ($smodes)" \
+  bash -c "grep -q . '$work/secure.shm.modes' && ! grep -vq '^600 ' '$work/secure.shm.modes'"
 check "the processes said they run with DDS Security (agent 0's log)" \
   grep -q "DDS Security on" "$work/secure/logs/agent-0.log"
 finish

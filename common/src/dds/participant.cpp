@@ -1,6 +1,8 @@
 #include "flockmap/dds/participant.hpp"
 
 #include <arpa/inet.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -60,6 +62,27 @@ bool split_host_port(const std::string& s, std::string& host, std::uint32_t& por
 // Fast DDS's well-known ports (RTPS 9.6.1.1 defaults): PB + DG * domain + d3 + PG * id.
 constexpr int kPortBase = 7400, kDomainGain = 250, kParticipantGain = 2, kUserUnicast = 11;
 constexpr int kMaxParticipantId = 119;  // the ids whose ports stay within the domain's range
+
+// Fast DDS 2.9 creates its shared-memory segments and port files mode 0644 whatever the umask
+// (boost.interprocess sets the mode it is given after creating them). Under --secure what they
+// hold is the RTPS message after protection (encrypted), and this takes the rest from other
+// local users too: every fastrtps_ file of /dev/shm that this user owns becomes 0600. Every
+// process of a local swarm runs as one user, so they still open each other's. Returns how many
+// files were changed.
+int restrict_shared_memory() {
+  namespace fs = std::filesystem;
+  int changed = 0;
+  std::error_code ec;
+  for (const auto& f : fs::directory_iterator("/dev/shm", ec)) {
+    const std::string name = f.path().filename().string();
+    if (name.rfind("fastrtps_", 0) != 0) continue;
+    struct stat st {};
+    if (::stat(f.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
+    if ((st.st_mode & 077) == 0) continue;
+    if (::chmod(f.path().c_str(), st.st_mode & 0700) == 0) ++changed;
+  }
+  return changed;
+}
 
 }  // namespace
 
@@ -204,7 +227,7 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
   } else {
     qos.transport().use_builtin_transports = false;
     int participant_id = -1;  // Fast DDS's choice
-    if (o.profile == "localhost" && o.secure.empty()) {
+    if (o.profile == "localhost") {
       // Shared memory only where every peer is on this computer; across hosts it cannot
       // help, and on hosts that share one kernel (containers, network namespaces) it would
       // bypass the network being configured.
@@ -285,6 +308,10 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
     throw std::runtime_error("could not create the DDS participant (profile " + o.profile +
                              ", domain " + std::to_string(o.domain) + ")");
   }
+  // Its segment and port were made with the participant. (Fast DDS also makes a peer's port
+  // if it is gone when it first writes to it, a dead peer's: that one stays 0644, and holds
+  // only protected messages.)
+  if (!o.secure.empty() && !own_xml && o.profile == "localhost") restrict_shared_memory();
   return p;
 }
 
