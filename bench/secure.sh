@@ -7,9 +7,12 @@
 #     rounds), the CPU of every process of the run (the launcher reaps them all);
 #   wall per round: the same for wall time.
 # Each case is run -k times (default 3); medians printed, with min-max. The certificates are
-# made once per N beforehand (scripts/make-certs.sh, its time printed apart); --secure under
-# the localhost profile turns shared memory off, so the secure figures include UDP loopback
-# in place of shared memory, not the cryptography alone.
+# made once per N beforehand (scripts/make-certs.sh, its time printed apart). Four cases:
+# plain and secure with the localhost profile (shared memory between the processes, UDP on
+# 127.0.0.1 for discovery), and plain-udp and secure-udp with `--profile peers --peers
+# 127.0.0.1` (everything over UDP loopback), so that what the cryptography costs is told
+# apart from what the transport does. -m picks cases (default "plain secure plain-udp
+# secure-udp").
 # Measures and prints; asserts nothing. Run it inside a namespace with only loopback:
 #   scripts/netns-run bench/secure.sh [-n COUNTS] [-s STEPS] [-k REPEATS]
 # Environment: FLOCKMAP_BIN_DIR (default build/bin), BENCH_KEEP=1 keeps the temporary folder.
@@ -23,12 +26,14 @@ fi
 counts="7 20"
 steps=300
 repeats=3
-while getopts "n:s:k:" opt; do
+modes="plain secure plain-udp secure-udp"
+while getopts "n:s:k:m:" opt; do
   case $opt in
     n) counts=$OPTARG ;;
     s) steps=$OPTARG ;;
     k) repeats=$OPTARG ;;
-    *) echo "usage: secure.sh [-n COUNTS] [-s STEPS] [-k REPEATS]" >&2; exit 2 ;;
+    m) modes=$OPTARG ;;
+    *) echo "usage: secure.sh [-n COUNTS] [-s STEPS] [-k REPEATS] [-m CASES]" >&2; exit 2 ;;
   esac
 done
 short_steps=$((steps / 10))
@@ -76,9 +81,15 @@ for n in $counts; do
   echo "# make-certs.sh for $n agents: $(python3 -c "print(round($t1 - $t0, 1))") s"
   echo "{\"label\": \"certs\", \"agents\": $n, \"wall\": $(python3 -c "print($t1 - $t0)")}" >>"$results"
   for ((k = 0; k < repeats; k++)); do
-    for mode in plain secure; do
+    for mode in $modes; do
       opts=()
-      [ "$mode" = secure ] && opts=(--secure "$work/certs-$n")
+      case $mode in
+        plain) ;;
+        secure) opts=(--secure "$work/certs-$n") ;;
+        plain-udp) opts=(--profile peers --peers 127.0.0.1) ;;
+        secure-udp) opts=(--profile peers --peers 127.0.0.1 --secure "$work/certs-$n") ;;
+        *) echo "secure.sh: unknown case '$mode' (plain, secure, plain-udp, secure-udp)" >&2; exit 2 ;;
+      esac
       for s in "$steps" "$short_steps"; do
         echo "# $mode, $n agents, $s steps (run $((k + 1))/$repeats) ..."
         run "$mode" "$n" "$s" "$work/run-$mode-$n-$s-$k" ${opts[@]+"${opts[@]}"}
@@ -102,11 +113,11 @@ def fmt(xs, unit, scale=1.0):
     xs = [x * scale for x in xs]
     return f"{statistics.median(xs):8.2f} {unit} ({min(xs):.2f}-{max(xs):.2f})"
 print()
-print(f"{'case':<16} {'start-up':>26} {'CPU per round':>30} {'wall per round':>30}")
+print(f"{'case':<20} {'start-up':>26} {'CPU per round':>30} {'wall per round':>30}")
 summary = {}
 for n in sorted({r["agents"] for r in rows}):
     certs = [r["wall"] for r in rows if r["label"] == "certs" and r["agents"] == n]
-    for mode in ("plain", "secure"):
+    for mode in ("plain", "secure", "plain-udp", "secure-udp"):
         mine = [r for r in rows if r["label"] == mode and r["agents"] == n and r["rc"] == 0]
         longs = [r for r in mine if r["steps"] == long_s]
         shorts = [r for r in mine if r["steps"] == short_s]
@@ -118,14 +129,16 @@ for n in sorted({r["agents"] for r in rows}):
         wall = [(l["wall"] - s["wall"]) / d for l, s in pairs]
         start = [s["wall"] - rounds(short_s) * w for (l, s), w in zip(pairs, wall)]
         summary[(n, mode)] = (statistics.median(start), statistics.median(cpu), statistics.median(wall))
-        print(f"{mode + ' N=' + str(n):<16} {fmt(start, 's'):>26} {fmt(cpu, 'ms', 1e3):>30} {fmt(wall, 'ms', 1e3):>30}")
+        print(f"{mode + ' N=' + str(n):<20} {fmt(start, 's'):>26} {fmt(cpu, 'ms', 1e3):>30} {fmt(wall, 'ms', 1e3):>30}")
     if certs:
-        print(f"{'  certificates':<16} {certs[0]:8.2f} s (make-certs.sh, once per set)")
+        print(f"{'  certificates':<20} {certs[0]:8.2f} s (make-certs.sh, once per set)")
 print()
 for n in sorted({k[0] for k in summary}):
-    if (n, "plain") in summary and (n, "secure") in summary:
-        p, s = summary[(n, "plain")], summary[(n, "secure")]
-        print(f"N={n}: secure / plain: start-up {s[0] / p[0]:.2f}x, CPU per round {s[1] / p[1]:.2f}x, "
-              f"wall per round {s[2] / p[2]:.2f}x")
+    for a, b in (("secure", "plain"), ("secure-udp", "plain-udp"), ("secure-udp", "plain"),
+                 ("plain-udp", "plain")):
+        if (n, a) in summary and (n, b) in summary:
+            p, s = summary[(n, b)], summary[(n, a)]
+            print(f"N={n}: {a} / {b}: start-up {s[0] / p[0]:.2f}x, CPU per round {s[1] / p[1]:.2f}x, "
+                  f"wall per round {s[2] / p[2]:.2f}x")
 print(f"(rounds: {rounds(long_s)} long, {rounds(short_s)} short; medians of the runs that exited 0)")
 PY
