@@ -38,10 +38,11 @@ if(FLOCKMAP_SANITIZE STREQUAL "thread")
   add_library(flockmap_tsan_clocklock SHARED tests/tsan/clocklock.cpp)
   link_libraries(flockmap_tsan_clocklock)
 elseif(FLOCKMAP_SANITIZE STREQUAL "address")
-  # FLOCKMAP_SANITIZE=address: AddressSanitizer and UndefinedBehaviorSanitizer (scripts/
-  # build-asan.sh: build-asan/), for the tests of hostile input (label asan). An undefined
-  # behaviour stops the process like a memory error does (no recovery), so it cannot pass
-  # unnoticed in a log; tests/asan/run.sh fails a test on any report of any of its processes.
+  # FLOCKMAP_SANITIZE=address: AddressSanitizer and UndefinedBehaviorSanitizer, for the tests of
+  # hostile input (label asan) and the libFuzzer targets (FLOCKMAP_FUZZ below), in one build
+  # tree of their own (scripts/build-asan.sh: build-asan/, clang-14). An undefined behaviour
+  # stops the process like a memory error does (no recovery), so it cannot pass unnoticed in a
+  # log; tests/asan/run.sh fails a test on any report of any of its processes.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g1 -O1)
   add_link_options(-fsanitize=address,undefined)
@@ -50,23 +51,21 @@ elseif(NOT FLOCKMAP_SANITIZE STREQUAL "")
           "FLOCKMAP_SANITIZE must be empty, thread or address, not '${FLOCKMAP_SANITIZE}'")
 endif()
 
-# FLOCKMAP_FUZZ: libFuzzer targets (tests/fuzz) in a build tree of their own
-# (scripts/build-fuzz.sh: build-fuzz/, with clang++-14). Every flockmap target is compiled with
-# coverage for the fuzzer and with AddressSanitizer and UndefinedBehaviorSanitizer (no
-# recovery: the first report ends the run as a crash does); only the fuzz targets link
-# libFuzzer's main.
-option(FLOCKMAP_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+# FLOCKMAP_FUZZ: libFuzzer targets (tests/fuzz), in the AddressSanitizer build (scripts/
+# build-asan.sh). Every flockmap target is compiled with coverage for the fuzzer as well, so
+# the processes the asan tests run and the fuzz targets share one build of the libraries; only
+# the fuzz targets link libFuzzer's main (the sanitizer runtime answers the coverage hooks in
+# the processes).
+option(FLOCKMAP_FUZZ "Build the libFuzzer targets (clang, FLOCKMAP_SANITIZE=address)" OFF)
 if(FLOCKMAP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "FLOCKMAP_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
-                        "configure with -DCMAKE_CXX_COMPILER=clang++-14 (scripts/build-fuzz.sh)")
+                        "configure with -DCMAKE_CXX_COMPILER=clang++-14 (scripts/build-asan.sh)")
   endif()
-  if(NOT FLOCKMAP_SANITIZE STREQUAL "")
-    message(FATAL_ERROR "FLOCKMAP_FUZZ brings its own sanitizers: leave FLOCKMAP_SANITIZE empty")
+  if(NOT FLOCKMAP_SANITIZE STREQUAL "address")
+    message(FATAL_ERROR "FLOCKMAP_FUZZ needs FLOCKMAP_SANITIZE=address (scripts/build-asan.sh)")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g1 -O1)
-  add_link_options(-fsanitize=address,undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -207,8 +207,8 @@ if(FLOCKMAP_SANITIZE STREQUAL "address")
   set_tests_properties(dds_chaos PROPERTIES ENVIRONMENT "FLOCKMAP_TEST_CHAOS_SECONDS=20")
 endif()
 
-# The libFuzzer targets, only in the fuzz build (FLOCKMAP_FUZZ, scripts/build-fuzz.sh; label
-# fuzz): tests/fuzz/CMakeLists.txt.
+# The libFuzzer targets, in the same AddressSanitizer build (FLOCKMAP_FUZZ, scripts/
+# build-asan.sh; label fuzz): tests/fuzz/CMakeLists.txt.
 if(FLOCKMAP_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -1,4 +1,4 @@
-# libFuzzer targets (FLOCKMAP_FUZZ, scripts/build-fuzz.sh: build-fuzz/, clang++-14). Each runs
+# libFuzzer targets (FLOCKMAP_FUZZ, scripts/build-asan.sh: build-asan/, clang++-14). Each runs
 # FLOCKMAP_FUZZ_RUNS executions (label fuzz, tests/fuzz/run.sh) from its seed corpus: the
 # text seeds committed in tests/fuzz/corpus/<target>/ and the binary ones fuzz_seeds writes
 # into the build tree at build time (valid samples of every topic, serialised by the generated
