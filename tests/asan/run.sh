@@ -26,15 +26,5 @@ export LSAN_OPTIONS="exitcode=66 suppressions=$here/lsan.supp print_suppressions
 ${LSAN_OPTIONS:-}"
 "$@"
 rc=$?
-found=0
-for f in "$reports"/asan.* "$reports"/ubsan.*; do
-  [[ -e $f ]] || continue
-  found=$((found + 1))
-  echo "----- sanitizer report ${f##*/}"
-  cat "$f"
-done
-if ((found > 0)); then
-  echo "FAIL AddressSanitizer/UBSan reported in $found process(es) (test exit $rc)"
-  exit 1
-fi
-exit $rc
+source "$here/../sanitizer_reports.sh"
+sanitizer_verdict "AddressSanitizer/UBSan" $rc "$reports"/asan.* "$reports"/ubsan.*

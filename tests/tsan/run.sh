@@ -14,15 +14,5 @@ export TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$supp log_path=$re
 second_deadlock_stack=1 ${TSAN_OPTIONS:-}"
 "$@"
 rc=$?
-found=0
-for f in "$reports"/tsan.*; do
-  [[ -e $f ]] || continue
-  found=$((found + 1))
-  echo "----- ThreadSanitizer report of pid ${f##*.}"
-  cat "$f"
-done
-if ((found > 0)); then
-  echo "FAIL ThreadSanitizer reported in $found process(es) (test exit $rc)"
-  exit 1
-fi
-exit $rc
+source "$(cd "$(dirname "$0")" && pwd)/../sanitizer_reports.sh"
+sanitizer_verdict "ThreadSanitizer" $rc "$reports"/tsan.*
