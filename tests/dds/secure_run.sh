@@ -13,35 +13,14 @@
 # usage (inside scripts/netns-run): secure_run.sh BIN_DIR SOURCE_DIR DOMAIN CHAOS_PUBLISHER
 #   MAP_SUBSCRIBER SECURE_WRITER
 source "$(dirname "$0")/lib.sh"
+source "$(dirname "$0")/secure_patterns.sh"
 bin=$1 src=$2 domain=$3 chaos=$4 mapsub=$5 swriter=$6
 short_scenario "$src" 300 "$work/s.yaml" || exit 1
 "$bin/flockmap" sim --scenario "$work/s.yaml" --out "$work/sim" --quiet --no-plots || exit 1
 
-# The map's doubles (estimate and confidence of every cell, from sim's map.csv: the runs' are
-# equal) and the poses' (positions, trajectories.csv) as 8-byte little-endian patterns, one a
-# line for grep -F (those with a newline or a NUL byte left out: grep reads lines). The final
-# map is in shared memory only briefly, every pose all along.
-patterns() {  # patterns CSV COLUMNS OUT
-  python3 - "$1" "$2" "$3" <<'EOF'
-import csv, math, struct, sys
-seen = set()
-with open(sys.argv[1]) as f:
-    for row in csv.DictReader(f):
-        for k in sys.argv[2].split(","):
-            v = float(row[k])
-            if not math.isfinite(v):
-                continue
-            b = struct.pack("<d", v)
-            if b"\n" not in b and b"\0" not in b:
-                seen.add(b)
-with open(sys.argv[3], "wb") as out:
-    for b in sorted(seen):
-        out.write(b + b"\n")
-EOF
-}
-patterns "$work/sim/map.csv" estimate,confidence "$work/map.patterns"
-patterns "$work/sim/trajectories.csv" x,y "$work/pose.patterns"
-map_n=$(wc -l <"$work/map.patterns") pose_n=$(wc -l <"$work/pose.patterns")
+# The map's doubles (from sim's map.csv: the runs' are equal) and the poses' as byte patterns
+# (secure_patterns.sh). The final map is in shared memory only briefly, every pose all along.
+swarm_patterns "$work/sim" "$work/patterns" || exit 1
 echo "searching /dev/shm for $map_n of the map's doubles and $pose_n of the poses'"
 
 # scan_shm OUT: every 0.3 s until killed, what /dev/shm holds of the patterns, into OUT.map
@@ -51,13 +30,12 @@ scan_shm() {
   : >"$1.pose"
   while true; do
     cat /dev/shm/* 2>/dev/null >"$1.now"
-    LC_ALL=C grep -a -o -F -f "$work/map.patterns" "$1.now" >>"$1.map"
-    LC_ALL=C grep -a -o -F -f "$work/pose.patterns" "$1.now" >>"$1.pose"
+    matches "$work/patterns.map" "$1.now" >>"$1.map"
+    matches "$work/patterns.pose" "$1.now" >>"$1.pose"
     rm -f "$1.now"
     sleep 0.3
   done
 }
-found() { LC_ALL=C sort -u "$1" | grep -c . ; }
 
 # 1. The plain run (the positive control of the search).
 scan_shm "$work/plain.shm" &
