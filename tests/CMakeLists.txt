@@ -123,6 +123,12 @@ flockmap_add_dds_test(dds_secure_run secure_run.sh 70 $<TARGET_FILE:chaos_publis
                       $<TARGET_FILE:map_subscriber> $<TARGET_FILE:secure_writer>)
 flockmap_add_dds_test(dds_secure_certs secure_certs.sh 71)
 set_tests_properties(dds_secure_run dds_secure_certs PROPERTIES LABELS "dds;secure")
+# A plain and a secure swarm across two test hosts joined by a veth (made inside netns-run's
+# namespace, tests/dds/hosts_lib.sh), every frame captured and searched for the map's and the
+# poses' doubles: the plain run's hold them, the secure run's none.
+flockmap_add_dds_test(dds_secure_veth secure_veth.sh 98)
+# (two runs of at most 120 s each: TIMEOUT 360)
+set_tests_properties(dds_secure_veth PROPERTIES LABELS "dds;secure" TIMEOUT 360)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
