@@ -49,9 +49,15 @@ rule() {
   echo "</partitions></$kind>"
 }
 
+# Domains 0-230, in the grants and the governance: Cyclone DDS 0.10's access control refuses
+# to parse a document that names a domain above 230 ("Can not parse governance file"), its
+# own limit, and it parses the permissions of every Fast DDS participant it meets (a Cyclone
+# tool with a certificate, README). Fast DDS would take 0-232.
+domains="<domains><id_range><min>0</min><max>230</max></id_range></domains>"
+
 allow() {  # the start of an allow_rule
   echo "      <allow_rule>"
-  echo "        <domains><id_range><min>0</min><max>232</max></id_range></domains>"
+  echo "        $domains"
 }
 
 # The grant of NAME: each role writes only in the partition of its own name (an agent's poses
@@ -174,7 +180,7 @@ ca() {  # ca NAME CN: a self-signed ECDSA CA, valid 10 years
 }
 
 governance() {
-  cat >"$dir/governance.xml" <<'EOF'
+  sed "s|@DOMAINS@|$domains|" >"$dir/governance.xml" <<'EOF'
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- flockmap's domain rules (docs/SECURITY.md): only authenticated participants take part;
      every RTPS message is encrypted and authenticated (AES-GCM), discovery and liveliness
@@ -185,13 +191,28 @@ governance() {
      xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd">
   <domain_access_rules>
     <domain_rule>
-      <domains><id_range><min>0</min><max>232</max></id_range></domains>
+      @DOMAINS@
       <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
       <rtps_protection_kind>ENCRYPT</rtps_protection_kind>
       <topic_access_rules>
+        <!-- The map as every topic below, but with its submessages signed (GMAC) as well:
+             the readers of a topic without metadata protection have no key of their own, and
+             Cyclone DDS 0.10 then sends its reader's crypto tokens empty, which Fast DDS 2.9
+             refuses ("Incorrect remote CryptoSequence length"): it never sends such a reader
+             a sample. Signed, a Cyclone tool's reader has a key, and it reads the map
+             (docs/SECURITY.md, "A Cyclone DDS tool"). The first rule that matches applies. -->
+        <topic_rule>
+          <topic_expression>flockmap/map</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>SIGN</metadata_protection_kind>
+          <data_protection_kind>ENCRYPT</data_protection_kind>
+        </topic_rule>
         <topic_rule>
           <topic_expression>*</topic_expression>
           <enable_discovery_protection>true</enable_discovery_protection>
