@@ -3,7 +3,8 @@
    README documents for flockmap/map. It waits for the swarm's final map (step = steps - 1)
    and writes it as CSV, x,y,estimate,confidence, with the same text for every number as the
    monitor's map.csv (shortest.h). Configure Cyclone with CYCLONEDDS_URI (README, "Reading the
-   map with Cyclone DDS").
+   map with Cyclone DDS"); to read a swarm run with --secure, add a certificate to it: the
+   <Security> section that cyclonedds-security.sh writes for a tool's certificate.
 
    usage: flockmap-cyclone-map-reader [--domain D] [--timeout SECONDS] [--out FILE] [--any]
    Exit 0: a map was written; 1: none within the timeout, or DDS or the output failed;
@@ -22,6 +23,7 @@
 
 static const char* const kTool = "flockmap-cyclone-map-reader";
 static const char* const kTopic = "flockmap/map";
+static const char* const kSecurePartition = "flockmap-monitor";
 
 static void usage(FILE* f) {
   fprintf(f,
@@ -29,7 +31,8 @@ static void usage(FILE* f) {
           "Reads the topic %s of a flockmap swarm on DDS domain D (default 0) and writes\n"
           "its final map (step = steps - 1) as CSV x,y,estimate,confidence to FILE (default:\n"
           "standard output); with --any the first map it receives. Waits at most SECONDS\n"
-          "(default: no limit). Cyclone DDS reads its configuration from CYCLONEDDS_URI.\n",
+          "(default: no limit). Cyclone DDS reads its configuration from CYCLONEDDS_URI;\n"
+          "for a swarm run with --secure it holds a tool certificate (cyclonedds-security.sh).\n",
           kTool, kTopic);
 }
 
@@ -132,19 +135,25 @@ int main(int argc, char** argv) {
   const dds_entity_t participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   if (participant < 0) {
     fprintf(stderr,
-            "%s: cannot create a Cyclone DDS participant on domain %d: %s (check CYCLONEDDS_URI; "
-            "beside a swarm, use <ParticipantIndex>none</ParticipantIndex> or a higher "
-            "<MaxAutoParticipantIndex>, see the README)\n",
+            "%s: cannot create a Cyclone DDS participant on domain %d: %s (check CYCLONEDDS_URI "
+            "and Cyclone's messages above; beside a swarm, use "
+            "<ParticipantIndex>none</ParticipantIndex> or a higher <MaxAutoParticipantIndex>; "
+            "with <Security>, its certificate, key, permissions and plugins, see the README)\n",
             kTool, (int)domain, dds_strretcode(participant));
     return 1;
   }
   int rc = 1;
   dds_qos_t* qos = dds_create_qos();
-  /* The monitor's writer: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, the default partition. A
+  /* The monitor's writer: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, in the default partition,
+     or, in a swarm run with --secure, in partition flockmap-monitor (where only the monitor's
+     certificate may write the map). The reader is in both, so that the same tool reads either
+     swarm, secure when CYCLONEDDS_URI gives it a certificate (cyclonedds-security.sh). A
      reader that starts late gets the latest map at once. */
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  const char* partitions[] = {"", kSecurePartition};
+  dds_qset_partition(qos, 2, partitions);
   const dds_entity_t topic =
       dds_create_topic(participant, &flockmap_wire_GlobalMap_desc, kTopic, NULL, NULL);
   const dds_entity_t reader = topic < 0 ? topic : dds_create_reader(participant, topic, qos, NULL);
@@ -170,8 +179,12 @@ int main(int argc, char** argv) {
       break;
     }
     if (woke == 0) {
-      fprintf(stderr, "%s: no %smap on %s within %g s (%ld maps received, %ld refused)\n",
-              kTool, any ? "" : "final ", kTopic, timeout, received, refused);
+      fprintf(stderr, "%s: no %smap on %s within %g s (%ld maps received, %ld refused)%s\n",
+              kTool, any ? "" : "final ", kTopic, timeout, received, refused,
+              received > 0 ? ""
+                           : ": no swarm on this domain, or a swarm run with --secure that did "
+                             "not let this participant in (it needs the <Security> of a tool "
+                             "certificate of that swarm's CA in CYCLONEDDS_URI)");
       break;
     }
     void* samples[4] = {NULL};
