@@ -7,6 +7,7 @@
    <Security> section that cyclonedds-security.sh writes for a tool's certificate.
 
    usage: flockmap-cyclone-map-reader [--domain D] [--timeout SECONDS] [--out FILE] [--any]
+                                      [--rejoin SECONDS]
    Exit 0: a map was written; 1: none within the timeout, or DDS or the output failed;
    2: bad arguments. */
 #include <errno.h>
@@ -27,11 +28,13 @@ static const char* const kSecurePartition = "flockmap-monitor";
 
 static void usage(FILE* f) {
   fprintf(f,
-          "usage: %s [--domain D] [--timeout SECONDS] [--out FILE] [--any]\n"
+          "usage: %s [--domain D] [--timeout SECONDS] [--out FILE] [--any] [--rejoin SECONDS]\n"
           "Reads the topic %s of a flockmap swarm on DDS domain D (default 0) and writes\n"
           "its final map (step = steps - 1) as CSV x,y,estimate,confidence to FILE (default:\n"
           "standard output); with --any the first map it receives. Waits at most SECONDS\n"
-          "(default: no limit). Cyclone DDS reads its configuration from CYCLONEDDS_URI;\n"
+          "(default: no limit). Until it has a map, it joins again with a new participant\n"
+          "every --rejoin SECONDS (default 15; 0: never): a stalled security handshake is\n"
+          "not retried otherwise. Cyclone DDS reads its configuration from CYCLONEDDS_URI;\n"
           "for a swarm run with --secure it holds a tool certificate (cyclonedds-security.sh).\n",
           kTool, kTopic);
 }
@@ -101,8 +104,58 @@ static int parse_number(const char* option, const char* text, double min, double
   return 0;
 }
 
+struct endpoint {
+  dds_entity_t participant, reader, waitset;
+};
+
+/* A participant on `domain` with the reader of the map, and a waitset on it; 0, or -1 with a
+   message. The reader's QoS is the monitor's writer's: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1,
+   in the default partition, or, in a swarm run with --secure, in partition flockmap-monitor
+   (where only the monitor's certificate may write the map). The reader is in both, so that the
+   same tool reads either swarm, secure when CYCLONEDDS_URI gives it a certificate
+   (cyclonedds-security.sh). A reader that starts late gets the latest map at once.
+
+   Why a new participant (main's --rejoin): beside a secure swarm that was starting, the
+   handshake with the monitor stalled in 2 of 8 tries: Cyclone DDS 0.10 had sent its final
+   handshake message and dropped the handshake, the monitor (Fast DDS 2.9) kept sending its
+   reply, and Cyclone ignored each ("handshake not found"), so it never matched. A new
+   participant is a new handshake. */
+static int join(dds_domainid_t domain, struct endpoint* e) {
+  e->participant = dds_create_participant(domain, NULL, NULL);
+  if (e->participant < 0) {
+    fprintf(stderr,
+            "%s: cannot create a Cyclone DDS participant on domain %d: %s (check CYCLONEDDS_URI "
+            "and Cyclone's messages above; beside a swarm, use "
+            "<ParticipantIndex>none</ParticipantIndex> or a higher <MaxAutoParticipantIndex>; "
+            "with <Security>, its certificate, key, permissions and plugins, see the README)\n",
+            kTool, (int)domain, dds_strretcode(e->participant));
+    return -1;
+  }
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  const char* partitions[] = {"", kSecurePartition};
+  dds_qset_partition(qos, 2, partitions);
+  const dds_entity_t topic =
+      dds_create_topic(e->participant, &flockmap_wire_GlobalMap_desc, kTopic, NULL, NULL);
+  e->reader = topic < 0 ? topic : dds_create_reader(e->participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  e->waitset = dds_create_waitset(e->participant);
+  const dds_entity_t readable =
+      e->reader < 0 ? e->reader : dds_create_readcondition(e->reader, DDS_ANY_STATE);
+  if (e->reader < 0 || e->waitset < 0 || readable < 0 ||
+      dds_waitset_attach(e->waitset, readable, 0) < 0) {
+    fprintf(stderr, "%s: cannot create the reader of %s: %s\n", kTool, kTopic,
+            dds_strretcode(e->reader < 0 ? e->reader : readable < 0 ? readable : e->waitset));
+    dds_delete(e->participant);
+    return -1;
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
-  double domain = 0, timeout = 0;
+  double domain = 0, timeout = 0, rejoin = 15;
   const char* out_path = NULL;
   int any = 0;
   for (int i = 1; i < argc; ++i) {
@@ -121,6 +174,8 @@ int main(int argc, char** argv) {
       }
     } else if (strcmp(a, "--timeout") == 0 && has_value) {
       if (parse_number("--timeout", argv[++i], 0, 1e6, &timeout) != 0) return 2;
+    } else if (strcmp(a, "--rejoin") == 0 && has_value) {
+      if (parse_number("--rejoin", argv[++i], 0, 1e6, &rejoin) != 0) return 2;
     } else if (strcmp(a, "--out") == 0 && has_value) {
       out_path = argv[++i];
     } else {
@@ -132,51 +187,32 @@ int main(int argc, char** argv) {
     }
   }
 
-  const dds_entity_t participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
-  if (participant < 0) {
-    fprintf(stderr,
-            "%s: cannot create a Cyclone DDS participant on domain %d: %s (check CYCLONEDDS_URI "
-            "and Cyclone's messages above; beside a swarm, use "
-            "<ParticipantIndex>none</ParticipantIndex> or a higher <MaxAutoParticipantIndex>; "
-            "with <Security>, its certificate, key, permissions and plugins, see the README)\n",
-            kTool, (int)domain, dds_strretcode(participant));
-    return 1;
-  }
-  int rc = 1;
-  dds_qos_t* qos = dds_create_qos();
-  /* The monitor's writer: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, in the default partition,
-     or, in a swarm run with --secure, in partition flockmap-monitor (where only the monitor's
-     certificate may write the map). The reader is in both, so that the same tool reads either
-     swarm, secure when CYCLONEDDS_URI gives it a certificate (cyclonedds-security.sh). A
-     reader that starts late gets the latest map at once. */
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
-  const char* partitions[] = {"", kSecurePartition};
-  dds_qset_partition(qos, 2, partitions);
-  const dds_entity_t topic =
-      dds_create_topic(participant, &flockmap_wire_GlobalMap_desc, kTopic, NULL, NULL);
-  const dds_entity_t reader = topic < 0 ? topic : dds_create_reader(participant, topic, qos, NULL);
-  dds_delete_qos(qos);
-  const dds_entity_t waitset = dds_create_waitset(participant);
-  const dds_entity_t readable =
-      reader < 0 ? reader : dds_create_readcondition(reader, DDS_ANY_STATE);
-  if (reader < 0 || waitset < 0 || readable < 0 || dds_waitset_attach(waitset, readable, 0) < 0) {
-    fprintf(stderr, "%s: cannot create the reader of %s: %s\n", kTool, kTopic,
-            dds_strretcode(reader < 0 ? reader : readable < 0 ? readable : waitset));
-    dds_delete(participant);
-    return 1;
-  }
-
   const dds_time_t deadline =
       timeout > 0 ? dds_time() + (dds_duration_t)(timeout * 1e9) : DDS_NEVER;
+  struct endpoint e;
+  if (join((dds_domainid_t)domain, &e) != 0) return 1;
+  int rc = 1;
+  /* Until the first map: a new participant every `rejoin` seconds (see join). */
+  dds_time_t rejoin_at = rejoin > 0 ? dds_time() + (dds_duration_t)(rejoin * 1e9) : DDS_NEVER;
+  int joins = 1;
   long refused = 0, received = 0;
   int done = 0;
   while (!done) {
-    const dds_return_t woke = dds_waitset_wait_until(waitset, NULL, 0, deadline);
+    const dds_time_t until = received == 0 && rejoin_at < deadline ? rejoin_at : deadline;
+    const dds_return_t woke = dds_waitset_wait_until(e.waitset, NULL, 0, until);
     if (woke < 0) {
       fprintf(stderr, "%s: waiting for %s failed: %s\n", kTool, kTopic, dds_strretcode(woke));
       break;
+    }
+    if (woke == 0 && until != deadline) {
+      fprintf(stderr,
+              "%s: no map within %g s: joining again with a new participant (%d so far)\n",
+              kTool, rejoin, joins);
+      dds_delete(e.participant);
+      if (join((dds_domainid_t)domain, &e) != 0) return 1;
+      ++joins;
+      rejoin_at = dds_time() + (dds_duration_t)(rejoin * 1e9);
+      continue;
     }
     if (woke == 0) {
       fprintf(stderr, "%s: no %smap on %s within %g s (%ld maps received, %ld refused)%s\n",
@@ -189,7 +225,7 @@ int main(int argc, char** argv) {
     }
     void* samples[4] = {NULL};
     dds_sample_info_t infos[4];
-    const dds_return_t n = dds_take(reader, samples, infos, 4, 4);
+    const dds_return_t n = dds_take(e.reader, samples, infos, 4, 4);
     if (n < 0) {
       fprintf(stderr, "%s: taking from %s failed: %s\n", kTool, kTopic, dds_strretcode(n));
       break;
@@ -225,8 +261,8 @@ int main(int argc, char** argv) {
               kTool, m->step, m->steps, m->nx, m->ny, known, m->coverage);
       rc = 0;
     }
-    if (n > 0) dds_return_loan(reader, samples, n);
+    if (n > 0) dds_return_loan(e.reader, samples, n);
   }
-  dds_delete(participant);
+  dds_delete(e.participant);
   return rc;
 }
