@@ -123,6 +123,10 @@ flockmap_add_dds_test(dds_secure_run secure_run.sh 70 $<TARGET_FILE:chaos_publis
                       $<TARGET_FILE:map_subscriber> $<TARGET_FILE:secure_writer>)
 flockmap_add_dds_test(dds_secure_certs secure_certs.sh 71)
 set_tests_properties(dds_secure_run dds_secure_certs PROPERTIES LABELS "dds;secure")
+# The Cyclone DDS tool with the tool certificate reads a secure swarm's map (= map.csv); without
+# a certificate, or with another CA's, it reads nothing.
+flockmap_add_dds_test(dds_cyclone_secure cyclone_secure.sh 96 ${FLOCKMAP_CYCLONE_READER})
+set_property(TEST dds_cyclone_secure APPEND PROPERTY LABELS interop secure)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS
