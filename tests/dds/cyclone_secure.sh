@@ -12,8 +12,9 @@
 # - Started at the same time, with the same timeout: a reader with no security configuration,
 #   and one with the tool certificate of another set (its own CAs, governance and
 #   permissions), receive 0 maps.
-# - cyclonedds-security.sh refuses a name without a certificate and a folder without the
-#   plugins, and a set whose tool certificate is not of its identity CA makes the reader stop
+# - The run's map.csv is flockmap sim's, byte for byte, beside all of them.
+# - cyclonedds-security.sh refuses a name without a certificate, a folder without the
+#   plugins and a name that sorts above the monitor's, and a set whose tool certificate is not of its identity CA makes the reader stop
 #   at once with exit 1 (Cyclone checks its own identity before it joins).
 # usage (inside scripts/netns-run): cyclone_secure.sh BIN_DIR SOURCE_DIR DOMAIN READER
 source "$(dirname "$0")/lib.sh"
@@ -42,6 +43,12 @@ check "it refuses a name without a certificate (rc $?), naming the file: $(cat "
 FLOCKMAP_CYCLONE_PLUGINS=$work bash "$config" "$work/certs" >/dev/null 2>"$work/noplugins.err"
 check "and a folder without the security plugins (rc $?): $(cat "$work/noplugins.err")" \
   grep -q "libdds_security_auth.so not found in $work" "$work/noplugins.err"
+# A name whose subject hashes above the monitor's (f1d372b8... > dd944c8c...): the monitor
+# would begin the handshake, with DH, which Cyclone 0.10 cannot read (docs/SECURITY.md).
+bash "$src/scripts/make-certs.sh" --add "$work/certs" flockmap-viewer >/dev/null 2>&1 || exit 1
+bash "$config" "$work/certs" flockmap-viewer >/dev/null 2>"$work/viewer.err"
+check "and a tool name that sorts above the monitor's, saying why (rc $?)" \
+  grep -q "sorts above flockmap-monitor's" "$work/viewer.err"
 
 # A tool certificate of another CA in the swarm's set: the reader stops at once, exit 1.
 cp -r "$work/certs" "$work/mixed"
@@ -95,6 +102,9 @@ cat "$work/run.out"
 check "the secure run completes" test $rc -eq 0
 ((rc == 0)) || show_logs "$work/run"
 check "with DDS Security (the monitor's log)" grep -q "DDS Security on" "$work/run/logs/monitor.log"
+"$bin/flockmap" sim --scenario "$work/s.yaml" --out "$work/sim" --quiet --no-plots >/dev/null 2>&1
+check "its map.csv is byte-identical to flockmap sim's (the Cyclone readers changed nothing)" \
+  cmp "$work/run/map.csv" "$work/sim/map.csv"
 cat "$work/early.err" "$work/late.err" "$work/plain.err" "$work/stranger.err"
 check "the reader with the tool certificate, started mid-run, got a map within 10 s (rc $late_rc)" \
   bash -c "test $late_rc -eq 0 && grep -q 'map of step' '$work/late.err'"
