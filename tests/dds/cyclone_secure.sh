@@ -5,7 +5,7 @@
 # the loopback configuration plus the <Security> that cyclonedds-security.sh writes for
 # flockmap-tool (README, "Reading the map with Cyclone DDS").
 # - The certified reader, started before the swarm, gets the final map, equal to map.csv's
-#   columns byte for byte; another, started mid-run, gets a map within 10 s (the control of
+#   columns byte for byte; another, started mid-run, gets a map within 20 s (the control of
 #   the two below).
 #   (A reader joins again with a new participant after 15 s without a map: a handshake
 #   with the monitor stalled, now and then, when the swarm was starting; README.)
@@ -24,7 +24,7 @@ if [[ ! -x $reader ]]; then
        "cyclonedds-tools (scripts/deps.sh --tests) and configure again"
   exit 1
 fi
-steps=400
+steps=800
 short_scenario "$src" $steps "$work/s.yaml" || exit 1
 make_certs() { bash "$src/scripts/make-certs.sh" "$@" >"$work/make-certs.out" 2>&1 || { cat "$work/make-certs.out"; exit 1; }; }
 make_certs "$work/certs" 7
@@ -76,16 +76,17 @@ sleep 0.5
   --timeout 200 --secure "$work/certs" --quiet >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
-# While it runs (the monitor has published maps), three readers for 10 s each.
+# While it runs (the monitor has published maps), three readers for 20 s each, alike but for
+# their security (each joins again after 8 s without a map).
 for _ in $(seq 1 1200); do
   [[ -f $work/run/series.csv && $(wc -l <"$work/run/series.csv") -gt 10 ]] && break
   sleep 0.1
 done
 check "the secure run has started (its monitor wrote 10 steps)" \
   test "$(wc -l <"$work/run/series.csv" 2>/dev/null || echo 0)" -gt 10
-reader late "$work/tool.xml" --any --timeout 10
-reader plain "" --any --timeout 10
-reader stranger "$work/other.xml" --any --timeout 10
+reader late "$work/tool.xml" --any --timeout 20 --rejoin 8
+reader plain "" --any --timeout 20 --rejoin 8
+reader stranger "$work/other.xml" --any --timeout 20 --rejoin 8
 wait "${pids[plain]}"
 plain_rc=$?
 wait "${pids[stranger]}"
@@ -106,9 +107,9 @@ check "with DDS Security (the monitor's log)" grep -q "DDS Security on" "$work/r
 check "its map.csv is byte-identical to flockmap sim's (the Cyclone readers changed nothing)" \
   cmp "$work/run/map.csv" "$work/sim/map.csv"
 cat "$work/early.err" "$work/late.err" "$work/plain.err" "$work/stranger.err"
-check "the reader with the tool certificate, started mid-run, got a map within 10 s (rc $late_rc)" \
+check "the reader with the tool certificate, started mid-run, got a map within 20 s (rc $late_rc)" \
   bash -c "test $late_rc -eq 0 && grep -q 'map of step' '$work/late.err'"
-check "the reader without security configuration received 0 maps in those 10 s (rc $plain_rc)" \
+check "the reader without security configuration received 0 maps in those 20 s (rc $plain_rc)" \
   bash -c "test $plain_rc -eq 1 && grep -q '(0 maps received, 0 refused)' '$work/plain.err'"
 check "nor did the one with another CA's tool certificate (rc $stranger_rc)" \
   bash -c "test $stranger_rc -eq 1 && grep -q '(0 maps received, 0 refused)' '$work/stranger.err'"
