@@ -144,6 +144,8 @@ set_tests_properties(dds_secure_veth PROPERTIES LABELS "dds;secure" TIMEOUT 360)
 # a certificate, or with another CA's, it reads nothing.
 flockmap_add_dds_test(dds_cyclone_secure cyclone_secure.sh 96 ${FLOCKMAP_CYCLONE_READER})
 set_property(TEST dds_cyclone_secure APPEND PROPERTY LABELS interop secure)
+# (a 2500-step secure run: up to about 4 minutes under load)
+set_tests_properties(dds_cyclone_secure PROPERTIES TIMEOUT 420)
 
 # The monitor's live view: its snapshot and --http parser in-process; then the page in headless
 # Chromium over a real swarm (flockmap run --http), inside scripts/netns-run like the DDS

@@ -24,7 +24,9 @@ if [[ ! -x $reader ]]; then
        "cyclonedds-tools (scripts/deps.sh --tests) and configure again"
   exit 1
 fi
-steps=800
+# Long enough that the swarm outlives the three 20 s readers started after its step 10 with
+# room to spare (at about 3 rounds a step, 4 to 30 ms a round here: 30 s to 4 min).
+steps=2500
 short_scenario "$src" $steps "$work/s.yaml" || exit 1
 make_certs() { bash "$src/scripts/make-certs.sh" "$@" >"$work/make-certs.out" 2>&1 || { cat "$work/make-certs.out"; exit 1; }; }
 make_certs "$work/certs" 7
