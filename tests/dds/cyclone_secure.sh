@@ -80,12 +80,7 @@ run=$!
 cleanup_pids+=($run)
 # While it runs (the monitor has published maps), three readers for 20 s each, alike but for
 # their security (each joins again after 8 s without a map).
-for _ in $(seq 1 1200); do
-  [[ -f $work/run/series.csv && $(wc -l <"$work/run/series.csv") -gt 10 ]] && break
-  sleep 0.1
-done
-check "the secure run has started (its monitor wrote 10 steps)" \
-  test "$(wc -l <"$work/run/series.csv" 2>/dev/null || echo 0)" -gt 10
+check "the secure run has started (its monitor wrote 10 steps)" wait_for_steps "$work/run" 10 120
 reader late "$work/tool.xml" --any --timeout 20 --rejoin 8
 reader plain "" --any --timeout 20 --rejoin 8
 reader stranger "$work/other.xml" --any --timeout 20 --rejoin 8

@@ -43,8 +43,8 @@ json() {  # json FILE PYTHON_EXPRESSION_ON_m
   python3 -c "import json,sys; m=json.load(open(sys.argv[1])); print($2)" "$1"
 }
 
-wait_for_steps() {  # wait_for_steps RUN_DIR N: until the monitor has written N steps (30 s at most)
-  for _ in $(seq 1 300); do
+wait_for_steps() {  # wait_for_steps RUN_DIR N [SECONDS]: until the monitor has written N steps (SECONDS at most, 30 by default)
+  for _ in $(seq 1 $((${3:-30} * 10))); do
     [[ -f $1/series.csv && $(wc -l <"$1/series.csv") -gt $2 ]] && return 0
     sleep 0.1
   done

@@ -87,12 +87,7 @@ run=$!
 cleanup_pids+=($run)
 certs=$work/secure/secure
 # While it runs: once the monitor has written 20 steps.
-for _ in $(seq 1 1200); do
-  [[ -f $work/secure/series.csv && $(wc -l <"$work/secure/series.csv") -gt 20 ]] && break
-  sleep 0.1
-done
-check "the secure run has started (its monitor wrote 20 steps)" \
-  test "$(wc -l <"$work/secure/series.csv" 2>/dev/null || echo 0)" -gt 20
+check "the secure run has started (its monitor wrote 20 steps)" wait_for_steps "$work/secure" 20 120
 check "--secure auto: the certificates are in the run's folder, mode 0700" \
   test "$(stat -c %a "$certs" 2>/dev/null)" = 700
 for name in flockmap-agent-3 flockmap-leader flockmap-monitor; do impostor "$name" 60; done
