@@ -1,15 +1,22 @@
 #include "flockmap/dds/participant.hpp"
 
 #include <arpa/inet.h>
+#include <poll.h>
+#include <sys/eventfd.h>
+#include <sys/inotify.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <climits>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <thread>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -63,6 +70,14 @@ bool split_host_port(const std::string& s, std::string& host, std::uint32_t& por
 constexpr int kPortBase = 7400, kDomainGain = 250, kParticipantGain = 2, kUserUnicast = 11;
 constexpr int kMaxParticipantId = 119;  // the ids whose ports stay within the domain's range
 
+// restrict_mode(PATH): PATH (a file of /dev/shm) made 0600 if this user owns it and others
+// may read it; true if it was changed.
+bool restrict_mode(const char* path) {
+  struct stat st {};
+  if (::stat(path, &st) != 0 || st.st_uid != ::geteuid() || (st.st_mode & 077) == 0) return false;
+  return ::chmod(path, st.st_mode & 0700) == 0;
+}
+
 // Fast DDS 2.9 creates its shared-memory segments and port files mode 0644 whatever the umask
 // (boost.interprocess sets the mode it is given after creating them). Under --secure what they
 // hold is the RTPS message after protection (encrypted), and this takes the rest from other
@@ -75,14 +90,72 @@ int restrict_shared_memory() {
   std::error_code ec;
   for (const auto& f : fs::directory_iterator("/dev/shm", ec)) {
     const std::string name = f.path().filename().string();
-    if (name.rfind("fastrtps_", 0) != 0) continue;
-    struct stat st {};
-    if (::stat(f.path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
-    if ((st.st_mode & 077) == 0) continue;
-    if (::chmod(f.path().c_str(), st.st_mode & 0700) == 0) ++changed;
+    if (name.rfind("fastrtps_", 0) == 0 && restrict_mode(f.path().c_str())) ++changed;
   }
   return changed;
 }
+
+// Keeps this user's fastrtps_ files of /dev/shm readable by this user alone from the moment
+// they are made, for the life of the process: Fast DDS makes a participant's segment and ports
+// inside create_participant, long before restrict_shared_memory could run after it (a scan
+// of the secure run saw a segment still 0644 there), and a peer's port whenever it first
+// writes to a gone peer's. An inotify watch on /dev/shm reports each file as it is made and
+// each change of mode (boost.interprocess sets its mode again after making it: a chmod that
+// lands between the two is undone, and the second event redoes it). Started, once, before
+// the first secure participant is made.
+class ShmGuard {
+ public:
+  static void start() {
+    static std::once_flag once;
+    std::call_once(once, [] { static ShmGuard guard; });
+  }
+  ShmGuard(const ShmGuard&) = delete;
+  ShmGuard& operator=(const ShmGuard&) = delete;
+  ~ShmGuard() {
+    if (thread_.joinable()) {
+      const std::uint64_t one = 1;
+      [[maybe_unused]] const ssize_t written = ::write(stop_, &one, sizeof one);
+      thread_.join();
+    }
+    if (inotify_ >= 0) ::close(inotify_);
+    if (stop_ >= 0) ::close(stop_);
+  }
+
+ private:
+  ShmGuard() {
+    inotify_ = ::inotify_init1(IN_CLOEXEC | IN_NONBLOCK);
+    stop_ = ::eventfd(0, EFD_CLOEXEC);
+    if (inotify_ < 0 || stop_ < 0 ||
+        ::inotify_add_watch(inotify_, "/dev/shm", IN_CREATE | IN_ATTRIB) < 0) {
+      spdlog::warn("cannot watch /dev/shm ({}): this process's shared-memory files stay "
+                   "readable by other local users until its participant is made",
+                   std::strerror(errno));
+      return;
+    }
+    thread_ = std::thread([this] { run(); });
+  }
+
+  void run() {
+    alignas(inotify_event) char buf[16 * (sizeof(inotify_event) + NAME_MAX + 1)];
+    pollfd fds[2] = {{inotify_, POLLIN, 0}, {stop_, POLLIN, 0}};
+    while (true) {
+      if (::poll(fds, 2, -1) < 0 && errno != EINTR) return;
+      if (fds[1].revents != 0) return;
+      if ((fds[0].revents & POLLIN) == 0) continue;
+      const ssize_t n = ::read(inotify_, buf, sizeof buf);
+      for (ssize_t at = 0; n > 0 && at < n;) {
+        const auto* e = reinterpret_cast<const inotify_event*>(buf + at);
+        at += static_cast<ssize_t>(sizeof(inotify_event) + e->len);
+        if (e->len == 0 || std::strncmp(e->name, "fastrtps_", 9) != 0) continue;
+        restrict_mode(("/dev/shm/" + std::string(e->name)).c_str());
+      }
+    }
+  }
+
+  int inotify_ = -1;
+  int stop_ = -1;
+  std::thread thread_;
+};
 
 }  // namespace
 
@@ -298,6 +371,8 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
     const std::string data = participant_user_data(wire::PROTOCOL_VERSION, o.scenario_hash);
     qos.user_data().data_vec(std::vector<eprosima::fastrtps::rtps::octet>(data.begin(), data.end()));
   }
+  const bool restrict_shm = !o.secure.empty() && !own_xml && o.profile == "localhost";
+  if (restrict_shm) ShmGuard::start();
   auto* p = factory->create_participant(static_cast<fdds::DomainId_t>(o.domain), qos, listener,
                                         fdds::StatusMask::none());
   if (p == nullptr && !o.secure.empty()) {
@@ -308,10 +383,9 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
     throw std::runtime_error("could not create the DDS participant (profile " + o.profile +
                              ", domain " + std::to_string(o.domain) + ")");
   }
-  // Its segment and port were made with the participant. (Fast DDS also makes a peer's port
-  // if it is gone when it first writes to it, a dead peer's: that one stays 0644, and holds
-  // only protected messages.)
-  if (!o.secure.empty() && !own_xml && o.profile == "localhost") restrict_shared_memory();
+  // ShmGuard took this participant's segment and ports as they were made, and takes the
+  // ports it makes later (a gone peer's); this takes what this user's processes made before.
+  if (restrict_shm) restrict_shared_memory();
   return p;
 }
 
