@@ -100,8 +100,13 @@ no_cert_tool=$!
 "$swriter" "$domain" "$certs" flockmap-agent-2 write flockmap/pose flockmap-agent-2,beacon 6 3 >"$work/forger.out" 2>&1 &
 forger=$!
 cleanup_pids+=($tool $no_cert_tool $forger)
-# can NAME write|read TOPIC PARTITION: what the certificate of NAME may create
-can() { "$swriter" "$domain" "$certs" "$1" "$2" "flockmap/$3" "$4" 2>>"$work/can.err" | grep -xE "created|refused" | tail -n 1; }
+# can NAME write|read TOPIC PARTITION: what the certificate of NAME may create, from
+# secure_writer's exit code (its stdout also holds Fast DDS's log of the refusal)
+can() {
+  "$swriter" "$domain" "$certs" "$1" "$2" "flockmap/$3" "$4" >>"$work/can.out" 2>>"$work/can.err"
+  local rc=$?
+  case $rc in 0) echo created ;; 3) echo refused ;; *) echo "failed (exit $rc)" ;; esac
+}
 check "agent 2's certificate cannot create a writer of poses in agent 3's partition ($(can flockmap-agent-2 write pose flockmap-agent-3))" \
   test "$(can flockmap-agent-2 write pose flockmap-agent-3)" = refused
 check "nor in every partition ($(can flockmap-agent-2 write pose '*'))" \
@@ -169,6 +174,7 @@ check "secure run: /dev/shm held none of them (the map's: $sm of $map_n, the pos
 smodes=$(modes "$work/secure.shm.modes")
 check "secure run: the swarm used shared memory, none of its files readable by other users ($smodes)" \
   bash -c "grep -q . '$work/secure.shm.modes' && ! grep -vq '^600 ' '$work/secure.shm.modes'"
+LC_ALL=C sort -u "$work/secure.shm.modes" | grep -v '^600 ' | sed 's/^/     readable by others: /'
 check "the processes said they run with DDS Security (agent 0's log)" \
   grep -q "DDS Security on" "$work/secure/logs/agent-0.log"
 finish

@@ -17,6 +17,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -119,7 +120,12 @@ int main(int argc, char** argv) {
     Subscriber* sub = p->create_subscriber(sq);
     created = sub != nullptr && sub->create_datareader(topic, DATAREADER_QOS_DEFAULT) != nullptr;
   }
+  // Fast DDS logs on its own thread, to stdout, a piece at a time: the verdict printed while it
+  // writes access control's refusal could land inside one of its lines (seen: the test's
+  // `grep -x` then found no verdict), so it waits for the log to be written first.
+  Log::Flush();
   std::printf("%s\n", created ? "created" : "refused");
+  std::fflush(stdout);
   std::fflush(stdout);
   if (created && argc == 9) {
     const double seconds = std::atof(argv[7]);
