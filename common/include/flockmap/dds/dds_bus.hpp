@@ -84,6 +84,7 @@ class DdsBus final : public protocol::Bus {
   void release_before(core::Step step) override;
   /// Renews every reader and writer at the next flush().
   void renew() override;
+  void admitted(core::AgentId a) override { peers_.pardon(a); }
 
   /// Writes what was published since the last flush, after every poll of the runner.
   void flush();
