@@ -349,9 +349,6 @@ bool AgentRunner::advance() {
       node_.control(c);
       bus_.release_before(t);
       ++step_;
-      for (const protocol::ViewChange& vc : membership_.history()) {
-        if (vc.join && vc.effective == step_ && vc.agent != node_.id()) bus_.admitted(vc.agent);
-      }
       phase_ = step_ >= schedule_.steps ? Phase::finished : Phase::pose;
       return true;
     }

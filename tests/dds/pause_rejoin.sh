@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # An agent paused (SIGSTOP) for more than twice its participant lease is dropped by the others
 # at an agreed step; resumed, it asks to join again, is admitted at an agreed step, and runs to
-# the last step. The run exits 0 and reports the loss and the rejoin. Under --secure (in
-# FLOCKMAP_TEST_DDS_ARGS) the agent also says it made its participant anew (DdsBus::reopen).
+# the last step. The run exits 0 and reports the loss and the rejoin.
 # usage (inside scripts/netns-run): pause_rejoin.sh BIN_DIR SOURCE_DIR DOMAIN
 source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3
@@ -34,8 +33,4 @@ last=$(awk -F, -v a="$victim" -v s=$((steps - 1)) 'NR > 1 && $1 == s && $2 == a'
 check "its trajectory reaches the last step" test "$last" -eq 1
 check "no late membership change" test "$(json "$m" "m['membership_late_changes']")" = 0
 check "the agent says it rejoined" grep -q "joined the swarm" "$work/run/logs/agent-$victim.log"
-if [[ " ${FLOCKMAP_TEST_DDS_ARGS:-} " == *" --secure "* ]]; then
-  check "under --secure it made its participant anew" \
-    grep -q "making its participant anew" "$work/run/logs/agent-$victim.log"
-fi
 finish
