@@ -107,32 +107,26 @@ can() {
   local rc=$?
   case $rc in 0) echo created ;; 3) echo refused ;; *) echo "failed (exit $rc)" ;; esac
 }
-check "agent 2's certificate cannot create a writer of poses in agent 3's partition ($(can flockmap-agent-2 write pose flockmap-agent-3))" \
-  test "$(can flockmap-agent-2 write pose flockmap-agent-3)" = refused
-check "nor in every partition ($(can flockmap-agent-2 write pose '*'))" \
-  test "$(can flockmap-agent-2 write pose '*')" = refused
-check "it can in its own (the control: $(can flockmap-agent-2 write pose flockmap-agent-2))" \
-  test "$(can flockmap-agent-2 write pose flockmap-agent-2)" = created
-check "and beside it in a tile ($(can flockmap-agent-2 write pose flockmap-agent-2,tile/3/-4))" \
-  test "$(can flockmap-agent-2 write pose flockmap-agent-2,tile/3/-4)" = created
-check "but not beside agent 3's ($(can flockmap-agent-2 write pose flockmap-agent-3,beacon))" \
-  test "$(can flockmap-agent-2 write pose flockmap-agent-3,beacon)" = refused
-check "nor its other topics in a tile ($(can flockmap-agent-2 write consensus flockmap-agent-2,tile/0/0))" \
-  test "$(can flockmap-agent-2 write consensus flockmap-agent-2,tile/0/0)" = refused
-check "it cannot write the leader's commands ($(can flockmap-agent-2 write leader flockmap-leader))" \
-  test "$(can flockmap-agent-2 write leader flockmap-leader)" = refused
-check "nor the map ($(can flockmap-agent-2 write map flockmap-monitor))" \
-  test "$(can flockmap-agent-2 write map flockmap-monitor)" = refused
-check "the leader's certificate cannot write the map ($(can flockmap-leader write map flockmap-monitor))" \
-  test "$(can flockmap-leader write map flockmap-monitor)" = refused
-check "the monitor's cannot write poses ($(can flockmap-monitor write pose flockmap-agent-0))" \
-  test "$(can flockmap-monitor write pose flockmap-agent-0)" = refused
-check "the tool's can read the map ($(can flockmap-tool read map '*'))" \
-  test "$(can flockmap-tool read map '*')" = created
-check "but not the poses ($(can flockmap-tool read pose '*'))" \
-  test "$(can flockmap-tool read pose '*')" = refused
-check "nor write the map ($(can flockmap-tool write map flockmap-monitor))" \
-  test "$(can flockmap-tool write map flockmap-monitor)" = refused
+# may created|refused LABEL NAME write|read TOPIC PARTITION: checks what can() says (once)
+may() {
+  local want=$1 label=$2 got
+  shift 2
+  got=$(can "$@")
+  check "$label ($got)" test "$got" = "$want"
+}
+may refused "agent 2's certificate cannot create a writer of poses in agent 3's partition" flockmap-agent-2 write pose flockmap-agent-3
+may refused "nor in every partition" flockmap-agent-2 write pose '*'
+may created "it can in its own (the control)" flockmap-agent-2 write pose flockmap-agent-2
+may created "and beside it in a tile" flockmap-agent-2 write pose flockmap-agent-2,tile/3/-4
+may refused "but not beside agent 3's" flockmap-agent-2 write pose flockmap-agent-3,beacon
+may refused "nor its other topics in a tile" flockmap-agent-2 write consensus flockmap-agent-2,tile/0/0
+may refused "it cannot write the leader's commands" flockmap-agent-2 write leader flockmap-leader
+may refused "nor the map" flockmap-agent-2 write map flockmap-monitor
+may refused "the leader's certificate cannot write the map" flockmap-leader write map flockmap-monitor
+may refused "the monitor's cannot write poses" flockmap-monitor write pose flockmap-agent-0
+may created "the tool's can read the map" flockmap-tool read map '*'
+may refused "but not the poses" flockmap-tool read pose '*'
+may refused "nor write the map" flockmap-tool write map flockmap-monitor
 
 wait "$tool"
 tool_rc=$?

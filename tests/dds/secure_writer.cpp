@@ -17,7 +17,6 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
@@ -120,12 +119,9 @@ int main(int argc, char** argv) {
     Subscriber* sub = p->create_subscriber(sq);
     created = sub != nullptr && sub->create_datareader(topic, DATAREADER_QOS_DEFAULT) != nullptr;
   }
-  // Fast DDS logs on its own thread, to stdout, a piece at a time: the verdict printed while it
-  // writes access control's refusal could land inside one of its lines (seen: the test's
-  // `grep -x` then found no verdict), so it waits for the log to be written first.
-  Log::Flush();
+  // The exit code is the verdict (Fast DDS's log thread writes to stdout too, and may write
+  // a refusal into the middle of this line).
   std::printf("%s\n", created ? "created" : "refused");
-  std::fflush(stdout);
   std::fflush(stdout);
   if (created && argc == 9) {
     const double seconds = std::atof(argv[7]);
