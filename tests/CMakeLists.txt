@@ -19,6 +19,8 @@ flockmap_add_test(test_bounds dds/test_bounds.cpp flockmap::runtime flockmap::si
 flockmap_add_test(test_participant_id dds/test_participant_id.cpp flockmap::dds)
 flockmap_add_test(test_guarded dds/test_guarded.cpp flockmap::runtime flockmap::wire)
 target_include_directories(test_guarded PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
+flockmap_add_test(test_name_binding dds/test_name_binding.cpp flockmap::dds)
+target_include_directories(test_name_binding PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
 flockmap_add_test(test_work_done runtime/test_work_done.cpp flockmap::runtime)
 flockmap_add_test(test_flock_settle sim/test_flock_settle.cpp flockmap::scenario)
 
@@ -133,7 +135,12 @@ set_property(TEST dds_cyclone_held APPEND PROPERTY LABELS unstable)
 flockmap_add_dds_test(dds_secure_run secure_run.sh 70 $<TARGET_FILE:chaos_publisher>
                       $<TARGET_FILE:map_subscriber> $<TARGET_FILE:secure_writer>)
 flockmap_add_dds_test(dds_secure_certs secure_certs.sh 71)
-set_tests_properties(dds_secure_run dds_secure_certs PROPERTIES LABELS "dds;secure")
+# The paused agent of dds_pause_rejoin, under --secure auto: Fast DDS 2.9 does not
+# authenticate again a participant it still holds, so the agent makes its participant anew
+# (DdsBus::reopen); without that it never heard from the swarm again (3 of 7 checks failed).
+flockmap_add_dds_test(dds_secure_pause_rejoin pause_rejoin.sh 72)
+set_tests_properties(dds_secure_pause_rejoin PROPERTIES ENVIRONMENT "FLOCKMAP_TEST_DDS_ARGS=--secure auto")
+set_tests_properties(dds_secure_run dds_secure_certs dds_secure_pause_rejoin PROPERTIES LABELS "dds;secure")
 # A plain and a secure swarm across two test hosts joined by a veth (made inside netns-run's
 # namespace, tests/dds/hosts_lib.sh), every frame captured and searched for the map's and the
 # poses' doubles: the plain run's hold them, the secure run's none.

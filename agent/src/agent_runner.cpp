@@ -171,6 +171,14 @@ bool AgentRunner::advance_join() {
                                          join_at_ - 1);
       membership_.learn(p->changes, join_at_ - 1);
       handovers_.learn(p->handovers, join_at_);
+      // What this agent held against the members is about before its join: it may have
+      // been paused, and a process that resumes finds every lease it held run out at once
+      // (DdsBus::reopen). Kept, those suspicions became leaves proposed at once: measured, a
+      // resumed agent dropped two healthy members three steps after its join (1 of 8 runs of
+      // dds_pause_rejoin). They are suspected again only for what they fail to send now.
+      for (core::AgentId other = 0; other < membership_.capacity(); ++other) {
+        if (other != self) bus_.admitted(other);
+      }
       steps_out_ += join_at_ - left_step_;
       ++joins_;
       step_ = join_at_;
@@ -349,6 +357,9 @@ bool AgentRunner::advance() {
       node_.control(c);
       bus_.release_before(t);
       ++step_;
+      for (const protocol::ViewChange& vc : membership_.history()) {
+        if (vc.join && vc.effective == step_ && vc.agent != node_.id()) bus_.admitted(vc.agent);
+      }
       phase_ = step_ >= schedule_.steps ? Phase::finished : Phase::pose;
       return true;
     }

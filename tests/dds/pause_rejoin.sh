@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # An agent paused (SIGSTOP) for more than twice its participant lease is dropped by the others
 # at an agreed step; resumed, it asks to join again, is admitted at an agreed step, and runs to
-# the last step. The run exits 0 and reports the loss and the rejoin.
+# the last step. The run exits 0 and reports the loss and the rejoin. The agent says it made its
+# participant anew (DdsBus::reopen): as it was, it would not be heard again (DDS Security
+# handshakes; shared-memory ports that its peers made anew while it was stopped).
 # usage (inside scripts/netns-run): pause_rejoin.sh BIN_DIR SOURCE_DIR DOMAIN
 source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3
@@ -33,4 +35,5 @@ last=$(awk -F, -v a="$victim" -v s=$((steps - 1)) 'NR > 1 && $1 == s && $2 == a'
 check "its trajectory reaches the last step" test "$last" -eq 1
 check "no late membership change" test "$(json "$m" "m['membership_late_changes']")" = 0
 check "the agent says it rejoined" grep -q "joined the swarm" "$work/run/logs/agent-$victim.log"
+check "it made its participant anew" grep -q "making its participant anew" "$work/run/logs/agent-$victim.log"
 finish

@@ -177,11 +177,19 @@ DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
 }
 
 DdsBus::Impl::~Impl() {
+  if (participant_ == nullptr) return;  // closed
   // Let what was written reach its readers before the participant goes (the last estimates
   // matter to the monitor), but never wait long for a reader that is gone.
   for (auto& [name, w] : writers_)
     w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   destroy_participant(participant_);
+}
+
+void DdsBus::Impl::close() {
+  destroy_participant(std::exchange(participant_, nullptr));
+  writers_.clear();
+  readers_.clear();
+  topics_.clear();
 }
 
 template <class PubSub>
@@ -382,7 +390,12 @@ void DdsBus::Impl::on_participant(const std::string& name, const frtps::GuidPref
     bus_.on_participant(name, true);
   } else if (status == S::REMOVED_PARTICIPANT || status == S::DROPPED_PARTICIPANT) {
     const auto left = names_.left(name, prefix, agent_of(name));
-    if (left.bound) bus_.on_participant_left(name, status == S::DROPPED_PARTICIPANT);
+    // Under --secure a participant that takes over a name holds that name's certificate: the
+    // same process, made anew after a pause (DdsBus::reopen), whose old participant's lease
+    // ran out here after the new one was heard (its deletion is not always heard). No loss.
+    if (left.bound && !(secure_ && left.taken_over)) {
+      bus_.on_participant_left(name, status == S::DROPPED_PARTICIPANT);
+    }
     if (left.taken_over) bus_.on_participant(name, true);
   }
   ++bus_.events_;

@@ -109,6 +109,8 @@ class DdsBus::Impl {
  public:
   Impl(DdsBus& bus, const DdsOptions& options);
   ~Impl();
+  /// Deletes the participant and all in it at once (DdsBus::reopen): no listener runs after.
+  void close();
 
   template <class Wire>
   void write(const std::string& topic, const Wire& w);

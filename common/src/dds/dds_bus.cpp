@@ -60,14 +60,22 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       id_(id),
       limits_(limits),
       lease_seconds_(options.lease_seconds),
-      peers_(role == Role::agent ? id : -1, limits.agents, limits.steps) {
+      peers_(role == Role::agent ? id : -1, limits.agents, limits.steps),
+      options_(options) {
   // Every counter exists before the first reader does (deliver() looks them up).
   for (const char* t : {kPoseTopic, kPoseBeacon, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
                         kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic,
                         kConfigTopic}) {
     counters_[t];
   }
-  impl_ = std::make_unique<Impl>(*this, options);
+  open();
+  pause_watch_ = std::thread([this] { watch_pauses(); });
+}
+
+void DdsBus::open() {
+  const Role role = role_;
+  const core::AgentId id = id_;
+  impl_ = std::make_unique<Impl>(*this, options_);
   Impl& io = *impl_;
 
   // Accepts a message claiming `agent` only from the participant of that agent.
@@ -250,7 +258,68 @@ void DdsBus::add_map_reader() {
           });
 }
 
-DdsBus::~DdsBus() { impl_.reset(); }
+DdsBus::~DdsBus() {
+  if (pause_watch_.joinable()) {
+    {
+      std::lock_guard<std::mutex> held(pause_mutex_);
+      stopping_ = true;
+    }
+    pause_stop_.notify_all();
+    pause_watch_.join();
+  }
+  impl_.reset();
+}
+
+void DdsBus::watch_pauses() {
+  // Ticks every 100 ms; a tick that comes more than a lease after the one before means the
+  // process (all its threads) was not scheduled meanwhile: its peers have dropped it.
+  constexpr auto kTick = std::chrono::milliseconds(100);
+  const auto lease = std::chrono::duration<double>(lease_seconds_);
+  std::unique_lock<std::mutex> held(pause_mutex_);
+  auto last = std::chrono::steady_clock::now();
+  while (!pause_stop_.wait_for(held, kTick, [this] { return stopping_; })) {
+    const auto now = std::chrono::steady_clock::now();
+    const std::chrono::duration<double> gap = now - last;
+    last = now;
+    if (gap > lease) {
+      paused_for_.store(gap.count(), std::memory_order_release);
+      wake();
+    }
+  }
+}
+
+void DdsBus::reopen(double paused_seconds) {
+  // A participant that was not scheduled for longer than its lease cannot be heard again as
+  // it is (measured with tests/dds/pause_rejoin.sh, 7 agents, paused 8 s, lease 3 s):
+  // - Fast DDS 2.9 does not authenticate again a participant it still holds as authenticated:
+  //   a peer that dropped this one handshakes anew when it hears it again, and this one,
+  //   which never dropped the peer, does not answer. Under --secure the resumed agent never
+  //   received another sample (3 of 7 checks failed).
+  // - Over shared memory, a writer whose push to this process's port timed out while it was
+  //   stopped makes that port anew (its health check) and this process goes on listening to
+  //   the old one: it hears nothing more, acknowledges nothing, and every reliable writer
+  //   matched with it fills its history waiting for it. Without --secure the resumed agent
+  //   never rejoined in 4 to 5 of 18 runs, and in one the whole swarm stalled 30 s at a time.
+  // A new participant is a stranger to everyone, with ports of its own; the runner learns what
+  // it missed from the others' samples as any process that comes back does (AgentRunner:
+  // leave, and join again).
+  spdlog::warn("this process was not scheduled for {:.1f} s, longer than its lease ({:.1f} s): "
+               "its peers dropped it and would not hear it again as it is (DDS Security "
+               "handshakes, shared-memory ports); making its participant anew",
+               paused_seconds, lease_seconds_);
+  impl_->close();  // no DDS thread enqueues after this
+  take_inbox();    // what they had enqueued still refers to the old participant's objects
+  const bool had_map = std::exchange(map_read_, false);
+  impl_.reset();
+  open();
+  if (had_map && !map_read_) add_map_reader();
+  if (ring_.placed()) {
+    const protocol::Tile tile = ring_.writer_tile();
+    impl_->move_tiles(&tile, &ring_.reader_tiles());
+  }
+  ++reopens_;
+  ++events_;
+}
 
 bool DdsBus::accept_sender(const std::string& /*topic*/, const std::string& sender,
                            const std::string& expected) {
@@ -328,6 +397,13 @@ void DdsBus::enqueue(std::function<void()> delivery, core::AgentId agent) {
 }
 
 void DdsBus::receive() {
+  if (const double paused = paused_for_.exchange(0.0, std::memory_order_acq_rel); paused > 0) {
+    reopen(paused);
+  }
+  take_inbox();
+}
+
+void DdsBus::take_inbox() {
   {
     std::lock_guard<std::mutex> held(inbox_mutex_);
     taking_.swap(inbox_);

@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "flockmap/dds/convert.hpp"
@@ -83,6 +84,7 @@ class DdsBus final : public protocol::Bus {
   void release_before(core::Step step) override;
   /// Renews every reader and writer at the next flush().
   void renew() override;
+  void admitted(core::AgentId a) override { peers_.pardon(a); }
 
   /// Writes what was published since the last flush, after every poll of the runner.
   void flush();
@@ -158,6 +160,8 @@ class DdsBus final : public protocol::Bus {
   std::uint64_t filter_evaluations() const;
   /// This agent's tiles (neighbour-only poses: Limits::locality), how often they moved.
   const protocol::PoseRing& tiles() const { return ring_; }
+  /// How many times this process made its participant anew after a pause (reopen()).
+  std::uint64_t reopens() const { return reopens_; }
   Role role() const { return role_; }
   core::AgentId id() const { return id_; }
 
@@ -180,6 +184,17 @@ class DdsBus final : public protocol::Bus {
   template <class Msg>
   void post(const char* topic, const Msg& m, bool self_read);
   void add_map_reader();
+  /// Creates the participant and every reader and writer of this role (the constructor;
+  /// reopen()).
+  void open();
+  /// On the owner's thread, once the pause watch saw this process go unscheduled for longer
+  /// than its lease: the participant and all in it made anew.
+  void reopen(double paused_seconds);
+  /// A thread that notes when the process was not scheduled (SIGSTOP, a frozen machine) for
+  /// longer than its lease (paused_for_) and wakes the owner.
+  void watch_pauses();
+  /// Applies what the DDS threads enqueued (receive(), without the pause check).
+  void take_inbox();
 
   Role role_;
   core::AgentId id_;
@@ -213,7 +228,16 @@ class DdsBus final : public protocol::Bus {
   /// them grew an agent without bound; refused only on the owner's thread, what queued up
   /// for it still grew the agent by 13% in 20 s). Written by the owner, read by DDS threads.
   std::atomic<core::Step> own_pose_step_{-1};
+  DdsOptions options_;
   std::unique_ptr<Impl> impl_;
+  /// The pause watch (watch_pauses): the longest pause it saw that the owner
+  /// has not taken yet, in seconds (0: none); stopped by the destructor.
+  std::atomic<double> paused_for_{0.0};
+  std::mutex pause_mutex_;
+  std::condition_variable pause_stop_;
+  bool stopping_ = false;
+  std::thread pause_watch_;
+  std::uint64_t reopens_ = 0;
 };
 
 }  // namespace flockmap::dds

@@ -34,6 +34,8 @@ class PeerTracker {
   bool suspect(core::AgentId a, const std::string& reason);
 
   bool suspected(core::AgentId a) const { return suspected_.count(a) > 0; }
+  /// `a` is a member again (Bus::admitted): no longer suspected, without counting as heard.
+  void pardon(core::AgentId a) { suspected_.erase(a); }
   bool seen(const std::string& name) const { return seen_.count(name) > 0; }
   bool gone(const std::string& name) const { return gone_.count(name) > 0; }
   int agents_seen() const { return agents_seen_; }
