@@ -92,6 +92,9 @@ flockmap_add_dds_test(dds_many_hosts_lossy many_hosts.sh 52 lossy)
 set_property(TEST dds_many_hosts_server dds_many_hosts_lossy APPEND PROPERTY LABELS multihost)
 flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)
 flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
+# A pause shorter than the lease (4 s, lease 6 s): nothing changes, the map is sim's, the agent
+# keeps its participant (docs/MEMBERSHIP.md, "A paused process").
+flockmap_add_dds_test(dds_short_pause short_pause.sh 27)
 flockmap_add_dds_test(dds_join_running join_running.sh 18)
 flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
 flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
