@@ -317,6 +317,12 @@ void DdsBus::reopen(double paused_seconds) {
     const protocol::Tile tile = ring_.writer_tile();
     impl_->move_tiles(&tile, &ring_.reader_tiles());
   }
+  // The scenario announcement (transient-local) went with the old participant's writer: a
+  // process that comes later (a restarted monitor) checks its scenario against the leader's.
+  if (config_yaml_) {
+    const std::string yaml = *config_yaml_;
+    publish_config(yaml);
+  }
   ++reopens_;
   ++events_;
 }
@@ -524,6 +530,7 @@ void DdsBus::publish_config(const std::string& scenario_yaml) {
   c.scenario_hash(scenario_hash(scenario_yaml));
   c.scenario(scenario_yaml);
   if (role_ == Role::leader) leader_config_.emplace(scenario_yaml, wire::PROTOCOL_VERSION);
+  config_yaml_ = scenario_yaml;
   ++counters_.at(kConfigTopic).sent;
   outbox_.emplace_back([this, c] { impl_->write(kConfigTopic, c); });
 }

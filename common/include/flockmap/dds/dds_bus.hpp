@@ -218,6 +218,8 @@ class DdsBus final : public protocol::Bus {
   core::Step last_pose_step_ = -2;
   bool renew_ = false;
   std::optional<std::pair<std::string, std::uint32_t>> leader_config_;
+  /// What publish_config announced: announced again by a participant made anew (reopen).
+  std::optional<std::string> config_yaml_;
   std::map<std::string, TopicCounters> counters_;
   std::map<std::string, std::uint64_t> reject_reasons_logged_;
   std::vector<std::function<void()>> outbox_;
