@@ -157,6 +157,28 @@ class ShmGuard {
   std::thread thread_;
 };
 
+constexpr std::uint32_t kReceiveBuffer = 4u << 20;
+
+// Once per process: what the kernel will grant a socket's receive buffer, if less than
+// kReceiveBuffer (a secure swarm of 20 on one computer may then not start: see above).
+void warn_if_receive_buffer_capped() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::FILE* f = std::fopen("/proc/sys/net/core/rmem_max", "r");
+    if (f == nullptr) return;
+    unsigned long max = 0;
+    const bool read = std::fscanf(f, "%lu", &max) == 1;
+    std::fclose(f);
+    if (read && max < kReceiveBuffer) {
+      spdlog::warn("net.core.rmem_max is {} bytes: DDS sockets get that, not {} bytes; a "
+                   "secure swarm of 20 or more processes on one computer may lose handshake "
+                   "messages at start-up (sysctl -w net.core.rmem_max={}; README, \"Secure "
+                   "swarm\")",
+                   max, kReceiveBuffer, kReceiveBuffer);
+    }
+  });
+}
+
 }  // namespace
 
 int fresh_participant_id(int domain, const std::string& shm_dir) {
@@ -319,6 +341,13 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       qos.transport().user_transports.push_back(shm);
     }
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    // Room for the burst of discovery and authentication messages of many processes started
+    // at once. With the kernel's default size (212,992 bytes), 4 of 4 secure starts of 20
+    // agents here lost a handshake's final message, which Fast DDS 2.9 does not resend, and
+    // left a pair that never heard each other; with 4 MiB, 0 of 3 (load 36 to 40). The kernel
+    // grants at most net.core.rmem_max (README, "Secure swarm").
+    udp->receiveBufferSize = kReceiveBuffer;
+    if (!o.secure.empty()) warn_if_receive_buffer_capped();
     auto& builtin = qos.wire_protocol().builtin;
     builtin.discovery_config.leaseDuration = seconds(o.lease_seconds);
     builtin.discovery_config.leaseDuration_announcementperiod = seconds(o.lease_seconds / 4.0);
