@@ -71,6 +71,20 @@ agent_pid() {  # agent_pid RUN_DIR ID: the pid of that run's agent process
   pgrep -f "flockmap-agent --id $2 --scenario $1/" | head -n 1
 }
 
+# pause_agent RUN_DIR SECONDS: once the monitor has written 300 steps, stops (SIGSTOP) the run's
+# lowest uninformed agent for SECONDS and resumes it; checks that it was running, and leaves
+# its id in `victim`.
+pause_agent() {
+  local pid
+  wait_for_steps "$1" 300
+  victim=$(first_uninformed "$1")
+  pid=$(agent_pid "$1" "$victim")
+  check "agent $victim is running (pid $pid)" test -n "$pid"
+  kill -STOP "$pid"
+  sleep "$2"
+  kill -CONT "$pid"
+}
+
 # stop_monitor_until_finished RUN_DIR STEP LABEL: stops (SIGSTOP) the run's monitor once it
 # has written more than STEP steps, then waits (30 s at most) until the leader and the 7
 # agents have all finished without it; checks both, LABEL before each description.

@@ -12,13 +12,7 @@ short_scenario "$src" 1500 "$work/s.yaml" || exit 1
   --no-plots ${FLOCKMAP_TEST_DDS_ARGS:-} >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
-wait_for_steps "$work/run" 300
-victim=$(first_uninformed "$work/run")
-pid=$(agent_pid "$work/run" "$victim")
-check "agent $victim is running (pid $pid)" test -n "$pid"
-kill -STOP "$pid"
-sleep "$pause"
-kill -CONT "$pid"
+pause_agent "$work/run" "$pause"
 timeout 120 tail --pid=$run -f /dev/null
 wait $run
 rc=$?

@@ -319,10 +319,7 @@ void DdsBus::reopen(double paused_seconds) {
   }
   // The scenario announcement (transient-local) went with the old participant's writer: a
   // process that comes later (a restarted monitor) checks its scenario against the leader's.
-  if (config_yaml_) {
-    const std::string yaml = *config_yaml_;
-    publish_config(yaml);
-  }
+  if (config_yaml_) publish_config(*config_yaml_);
   ++reopens_;
   ++events_;
 }

@@ -342,10 +342,10 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
     }
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     // Room for the burst of discovery and authentication messages of many processes started
-    // at once. With the kernel's default size (212,992 bytes), 4 of 4 secure starts of 20
-    // agents here lost a handshake's final message, which Fast DDS 2.9 does not resend, and
-    // left a pair that never heard each other; with 4 MiB, 0 of 3 (load 36 to 40). The kernel
-    // grants at most net.core.rmem_max (README, "Secure swarm").
+    // at once. With the kernel's default size (212,992 bytes), every one of 5 secure starts of
+    // 20 agents here left handshakes unfinished (a final message lost, which Fast DDS 2.9 does
+    // not resend: a pair that never hears each other); with 4 MiB, none of 5 (load 31 to 40).
+    // The kernel grants at most net.core.rmem_max (README, "Secure swarm"; docs/SECURITY.md).
     udp->receiveBufferSize = kReceiveBuffer;
     if (!o.secure.empty()) warn_if_receive_buffer_capped();
     auto& builtin = qos.wire_protocol().builtin;

@@ -55,10 +55,9 @@ class Bus {
   /// Agent `a` is a member again from this endpoint's current step (its join took effect, or
   /// this endpoint's own did): what the failure detector held against it before is about an
   /// earlier membership and is dropped; it is suspected again only for what it does (or fails
-  /// to do) from now. (Over
-  /// DDS a member can learn of a join from the others' poses before it hears the joiner
-  /// itself, and held the lease that ran out before as a suspicion: it dropped the joiner
-  /// again at once.) Default: nothing (a failure detector without memory).
+  /// to do) from now. (Over DDS a member can learn of a join from the others' poses before it
+  /// hears the joiner itself, and held the lease that ran out before as a suspicion: it
+  /// dropped the joiner again at once.) Default: nothing (a failure detector without memory).
   virtual void admitted(AgentId /*a*/) {}
 
   /// Samples of steps before `step` are no longer needed by this endpoint.
