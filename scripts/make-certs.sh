@@ -72,15 +72,16 @@ EOF
   allow
   case $name in
     flockmap-agent-*)
-      # Poses also in the tiles and the beacons (neighbour-only poses, docs/LOCALITY.md): the
-      # sender's id is still the one partition of its own name that its writer is in. A rule
-      # of their own: Fast DDS 2.9 checks each partition of a writer against every publish
-      # rule of an allow_rule, whatever its topics (measured: in one allow_rule, agent 2
-      # could create a consensus writer in partitions flockmap-agent-2 and tile/0/0).
-      rule publish "$name tile/* beacon" pose
+      # Poses and iterates also in the tiles, poses in the beacons (neighbour-only delivery,
+      # docs/LOCALITY.md): the sender's id is still the one partition of its own name that
+      # its writer is in. A rule of their own: Fast DDS 2.9 checks each partition of a writer
+      # against every publish rule of an allow_rule, whatever its topics (measured when only
+      # poses went into the tiles: in one allow_rule, agent 2 could create a consensus writer
+      # in partitions flockmap-agent-2 and tile/0/0).
+      rule publish "$name tile/* beacon" pose consensus
       echo "      </allow_rule>"
       allow
-      rule publish "$name" track consensus role measurement estimate config
+      rule publish "$name" track role measurement estimate config
       rule subscribe "*" pose consensus role leader config map ;;  # map: keep_for_monitor
     flockmap-leader)
       rule publish "$name" leader leader_state config

@@ -27,6 +27,7 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
     if (hub_.tap_ != nullptr) hub_.tap_->on(m);
     ++hub_.counts_.iterate;
     hub_.counts_.iterate_cells += m.cells.size();
+    if (hub_.locality_.enabled() && self_) hub_.note_iterate(*self_, m);
     hub_.broadcast(index_, m);
   }
   void publish(const protocol::LeaderCommand& m) override {
@@ -68,11 +69,13 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
     return filtered() ? seen().at_or_before(a, s) : box().pose_at_or_before(a, s);
   }
   // An iterate reaches only the agents it names (its sender's neighbours of the step), as
-  // over DDS, where a writer-side filter never sends it to anyone else.
+  // over DDS, where a writer-side filter never sends it to anyone else; with locality, only
+  // those whose tiles read its sender's.
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override {
     const protocol::Iterate* it = box().iterate(a, s, round);
-    if (it == nullptr || !self_ ||
-        std::binary_search(it->neighbours.begin(), it->neighbours.end(), *self_)) {
+    if (it == nullptr || !self_) return it;
+    if (std::binary_search(it->neighbours.begin(), it->neighbours.end(), *self_) &&
+        !hub_.hidden(*it, *self_)) {
       return it;
     }
     return nullptr;
@@ -306,6 +309,24 @@ void InMemoryHub::publish_local(core::AgentId from, const protocol::Pose& m) {
       deliver_pose(from, e, pose);
     }
   }
+}
+
+void InMemoryHub::note_iterate(core::AgentId from, const protocol::Iterate& m) {
+  const protocol::PoseRing& ring = rings_[static_cast<std::size_t>(from)];
+  for (const core::AgentId e : m.neighbours) {
+    if (e < 0 || e >= capacity_ || e == from) continue;
+    const protocol::PoseRing& other = rings_[static_cast<std::size_t>(e)];
+    if (ring.placed() && other.placed() && other.reads(ring.writer_tile())) continue;
+    ++counts_.iterate_unmatched;
+    unmatched_[{from, m.step, m.round}].push_back(e);
+  }
+}
+
+bool InMemoryHub::hidden(const protocol::Iterate& m, core::AgentId reader) const {
+  if (unmatched_.empty()) return false;
+  const auto it = unmatched_.find({m.agent, m.step, m.round});
+  return it != unmatched_.end() &&
+         std::find(it->second.begin(), it->second.end(), reader) != it->second.end();
 }
 
 void InMemoryHub::deliver_pose(core::AgentId from, int to, const PosePtr& m) {

@@ -18,6 +18,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include "flockmap/dds/participant.hpp"
@@ -52,7 +53,11 @@ int main(int argc, char** argv) {
   o.participants = agents + 4;
   DomainParticipant* p =
       flockmap::dds::create_participant(o, "flockmap-agent-" + std::to_string(id), nullptr);
-  Publisher* pub = p->create_publisher(PUBLISHER_QOS_DEFAULT);
+  // In the default partition and in every tile, where the agents read iterates (with
+  // locality, docs/LOCALITY.md): a hostile peer is not bound to any.
+  PublisherQos pq = PUBLISHER_QOS_DEFAULT;
+  for (const char* partition : {"", "tile/*"}) pq.partition().push_back(partition);
+  Publisher* pub = p->create_publisher(pq);
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;

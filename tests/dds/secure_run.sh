@@ -119,7 +119,8 @@ may refused "nor in every partition" flockmap-agent-2 write pose '*'
 may created "it can in its own (the control)" flockmap-agent-2 write pose flockmap-agent-2
 may created "and beside it in a tile" flockmap-agent-2 write pose flockmap-agent-2,tile/3/-4
 may refused "but not beside agent 3's" flockmap-agent-2 write pose flockmap-agent-3,beacon
-may refused "nor its other topics in a tile" flockmap-agent-2 write consensus flockmap-agent-2,tile/0/0
+may created "and its iterates in a tile" flockmap-agent-2 write consensus flockmap-agent-2,tile/0/0
+may refused "but not its other topics" flockmap-agent-2 write track flockmap-agent-2,tile/0/0
 may refused "it cannot write the leader's commands" flockmap-agent-2 write leader flockmap-leader
 may refused "nor the map" flockmap-agent-2 write map flockmap-monitor
 may refused "the leader's certificate cannot write the map" flockmap-leader write map flockmap-monitor

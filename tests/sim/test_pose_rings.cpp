@@ -34,9 +34,11 @@ struct Run {
 
 // `locality`: the scenario's plan (true) or every pose to everyone; `wait_reach` >= 0 takes
 // the speed bound out of the agents' wait sets.
-Run run(const scenario::Scenario& s, bool locality, double wait_reach = -1.0) {
+Run run(const scenario::Scenario& s, bool locality, double wait_reach = -1.0,
+        const protocol::LocalityPlan* plan = nullptr) {
   sim::InProcessSwarm swarm(s);
   if (!locality) swarm.set_locality({});
+  if (plan != nullptr) swarm.set_locality(*plan);
   if (wait_reach >= 0.0) swarm.set_wait_step_reach(wait_reach);
   sim::NeighbourAudit audit(swarm, s.agents.comm_range);
   bool stalled = false;
@@ -132,6 +134,7 @@ TEST_CASE("the paper scenario with neighbour-only poses: every neighbour read, t
   CHECK(local.audit.barriers == static_cast<std::uint64_t>(local.agent_steps));
   CHECK(local.audit.violations == 0);
   CHECK(all.audit.violations == 0);
+  CHECK(local.counts.iterate_unmatched == 0);
   CHECK(local.audit.neighbours == all.audit.neighbours);
   // Seven agents stay within one another's reach: neighbour-only poses change nothing here.
   CHECK(local.counts.pose_deliveries <= all.counts.pose_deliveries);
@@ -155,6 +158,9 @@ TEST_CASE("200 agents with neighbour-only poses: deliveries grow with the neighb
   REQUIRE_FALSE(local.stalled);
   REQUIRE_FALSE(all.stalled);
   CHECK(local.audit.violations == 0);
+  // Every iterate went to recipients whose tiles read its sender's (over DDS: a matched
+  // reader), although the iterates go in the tiles too.
+  CHECK(local.counts.iterate_unmatched == 0);
   CHECK(local.audit.neighbours == all.audit.neighbours);
   CHECK(delivered < 0.5 * 199);
   CHECK(same_bits(local.map, all.map));
@@ -166,4 +172,13 @@ TEST_CASE("200 agents with neighbour-only poses: deliveries grow with the neighb
   INFO("violations with the speed bound out of the wait sets: " << blind.audit.violations
        << (blind.stalled ? " (stalled)" : ""));
   CHECK(blind.audit.violations > 0);
+  // And the tiles' guarantee taken away (a reader reads the tiles within r / 4 of its anchor,
+  // not R): iterates named to neighbours that do not read the sender's tile.
+  protocol::LocalityPlan narrow = scenario::make_locality(s);
+  REQUIRE(narrow.enabled());
+  narrow.reach = 0.25 * s.agents.comm_range;
+  const Run short_sighted = run(s, true, -1.0, &narrow);
+  INFO("iterates unmatched with readers of the tiles within r / 4: "
+       << short_sighted.counts.iterate_unmatched << (short_sighted.stalled ? " (stalled)" : ""));
+  CHECK(short_sighted.counts.iterate_unmatched > 0);
 }

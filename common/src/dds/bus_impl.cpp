@@ -249,9 +249,19 @@ fdds::Subscriber* DdsBus::Impl::add_tile_endpoints() {
       topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents));
   fdds::DataWriter* b = beacon_publisher->create_datawriter(
       topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents));
-  if (w == nullptr || b == nullptr) throw std::runtime_error("could not create the DDS pose writers");
+  // The iterates in the tiles too: an iterate goes only to neighbours, within r, and a reader
+  // is matched with every writer within R - 2h > r (PoseRing), so the consensus writer need
+  // not be matched with everyone's reader (each matched reader costs heartbeats,
+  // acknowledgements and a GAP per iterate it does not pass).
+  fdds::DataWriter* c = tile_publisher_->create_datawriter(
+      topics_.at(kConsensusTopic),
+      writer_qos(qos_plan(kConsensusTopic, bus_.limits_), bus_.limits_.agents));
+  if (w == nullptr || b == nullptr || c == nullptr) {
+    throw std::runtime_error("could not create the DDS writers of the tiles");
+  }
   writers_[kPoseTopic] = w;
   writers_[kPoseBeacon] = b;
+  writers_[kConsensusTopic] = c;
   return tile_subscriber_;
 }
 
@@ -260,7 +270,7 @@ void DdsBus::Impl::move_tiles(const protocol::Tile* tile, const std::vector<prot
     fdds::PublisherQos q = tile_publisher_->get_qos();
     q.partition() = partitions(secure_ ? &own_name_ : nullptr, {protocol::partition_of(*tile)});
     if (tile_publisher_->set_qos(q) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("could not move the pose writer to " + protocol::partition_of(*tile));
+      throw std::runtime_error("could not move the pose and consensus writers to " + protocol::partition_of(*tile));
     }
   }
   if (around != nullptr) {
@@ -269,7 +279,7 @@ void DdsBus::Impl::move_tiles(const protocol::Tile* tile, const std::vector<prot
     fdds::SubscriberQos q = tile_subscriber_->get_qos();
     q.partition() = partitions(nullptr, names);
     if (tile_subscriber_->set_qos(q) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("could not move the pose reader onto " +
+      throw std::runtime_error("could not move the pose and consensus readers onto " +
                                std::to_string(around->size()) + " tiles");
     }
   }

@@ -308,13 +308,14 @@ class DdsBus::Impl {
   void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
                   Convert<Wire> convert, fdds::Subscriber* subscriber = nullptr);
   void add_writer(const std::string& topic_name);
-  /// Neighbour-only poses (Limits::locality): an agent's pose writer on a publisher of its
-  /// own whose partition is its tile, its beacon writer (kPoseBeacon) in kBeaconPartition,
-  /// and the subscriber for its pose reader (tiles around it, and the beacons). The
-  /// partitions are set by move_tiles() once the agent knows where it is.
+  /// Neighbour-only poses (Limits::locality): an agent's pose and consensus writers on a
+  /// publisher of its own whose partition is its tile, its beacon writer (kPoseBeacon) in
+  /// kBeaconPartition, and the subscriber for its pose and consensus readers (tiles around
+  /// it, and the beacons). The partitions are set by move_tiles() once the agent knows where
+  /// it is.
   fdds::Subscriber* add_tile_endpoints();
-  /// The agent moved to other tiles (PoseRing::update): its pose writer into `tile`, its
-  /// pose reader onto `around`. Fast DDS announces the change and matches again; a newly
+  /// The agent moved to other tiles (PoseRing::update): its pose and consensus writers into
+  /// `tile`, its readers of both onto `around`. Fast DDS announces the change and matches again; a newly
   /// matched writer sends its history (transient local).
   void move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
 
@@ -323,8 +324,8 @@ class DdsBus::Impl {
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
-  fdds::Publisher* tile_publisher_ = nullptr;  ///< with locality: the pose writer's
-  fdds::Subscriber* tile_subscriber_ = nullptr;  ///< with locality: the pose reader's
+  fdds::Publisher* tile_publisher_ = nullptr;  ///< with locality: the pose and consensus writers'
+  fdds::Subscriber* tile_subscriber_ = nullptr;  ///< with locality: the pose and consensus readers'
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::DataWriter*> writers_;
   std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners_;

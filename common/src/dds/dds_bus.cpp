@@ -150,16 +150,18 @@ void DdsBus::open() {
 
   switch (role) {
     case Role::agent: {
-      for (const char* t : {kTrackTopic, kConsensusTopic, kRoleTopic, kMeasurementTopic,
-                            kEstimateTopic}) {
+      for (const char* t : {kTrackTopic, kRoleTopic, kMeasurementTopic, kEstimateTopic}) {
         io.add_writer(t);
       }
+      // With locality, poses and iterates in the tiles (add_tile_endpoints).
+      fdds::Subscriber* tiles = nullptr;
       if (limits_.locality.enabled()) {
-        pose_reader(io.add_tile_endpoints());
+        tiles = io.add_tile_endpoints();
       } else {
         io.add_writer(kPoseTopic);
-        pose_reader(nullptr);
+        io.add_writer(kConsensusTopic);
       }
+      pose_reader(tiles);
       // Only the iterates that name this agent, filtered by their writers.
       fdds::ContentFilteredTopic* named = io.participant_->create_contentfilteredtopic(
           std::string(kConsensusTopic) + "/" + participant_name(Role::agent, id),
@@ -173,14 +175,16 @@ void DdsBus::open() {
             return put(std::move(m));
           });
       io.add_reader<wire::Iterate>(
-          kConsensusTopic, named, [this, iterate](const wire::Iterate& w) -> Delivery {
+          kConsensusTopic, named,
+          [this, iterate](const wire::Iterate& w) -> Delivery {
             const core::Step own = own_pose_step_.load(std::memory_order_acquire);
             if (w.step() <= own) return iterate(w);
             return {[why = "an iterate of step " + std::to_string(w.step()) +
                            ", after this agent's latest pose (step " + std::to_string(own) +
                            ")"](const Sender&) { return why; },
                     -1};
-          });
+          },
+          tiles);
       io.add_reader<wire::RoleAnnouncement>(
           kRoleTopic, io.topics_.at(kRoleTopic),
           checked<protocol::RoleAnnouncement, wire::RoleAnnouncement>(limits_, agents_own));

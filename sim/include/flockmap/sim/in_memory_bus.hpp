@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,10 @@ struct TopicCounts {
   /// pose_deliveries: poses that reached an agent's endpoint other than its sender's (with
   /// locality, the ones its tiles or a beacon brought; without, every pose to every agent).
   std::uint64_t pose_deliveries = 0, pose_rematched = 0;
+  /// With locality: (iterate, recipient) pairs whose recipient's tiles did not read the
+  /// sender's tile when it was sent; over DDS the recipient's reader would not have been
+  /// matched with the writer (iterates go in the tiles as poses do). The hub hides them.
+  std::uint64_t iterate_unmatched = 0;
   std::uint64_t pose = 0, iterate = 0, iterate_cells = 0, leader_command = 0, role = 0,
                 leader_state = 0, measurement = 0, estimate = 0;
 };
@@ -197,6 +202,11 @@ class InMemoryHub {
   };
   std::vector<SeenPoses> seen_;  ///< per agent endpoint that is not watched
   void publish_local(core::AgentId from, const protocol::Pose& m);
+  // With locality: an iterate's recipients that its sender's tile does not reach, hidden
+  // from them (TopicCounts::iterate_unmatched), by sender, step and round.
+  void note_iterate(core::AgentId from, const protocol::Iterate& m);
+  bool hidden(const protocol::Iterate& m, core::AgentId reader) const;
+  std::map<std::tuple<core::AgentId, core::Step, int>, std::vector<core::AgentId>> unmatched_;
   void deliver_pose(core::AgentId from, int to, const PosePtr& m);
   std::unique_ptr<core::Rng> jitter_;
   std::vector<std::function<void()>> pending_;
