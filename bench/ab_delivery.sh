@@ -4,8 +4,9 @@
 # of the paper scenario shortened to STEPS and to STEPS/10 steps; the marginal cost per
 # lock-step round (difference of wall times over difference of rounds), the consensus samples
 # the agents received per sensing round, and the writers' filter evaluations; the poses the
-# agents received and their CPU time (every thread) per agent-step. Medians of REPEATS runs.
-# Measures and prints; asserts nothing.
+# agents received and their CPU time (every thread) per agent-step; the drops of each build's
+# runs, and whether every run of a size left the same map.csv (a run with a false drop ran
+# another swarm). Medians of REPEATS runs. Measures and prints; asserts nothing.
 #
 # Every process here creates DDS participants: run it inside a private network namespace
 #   scripts/netns-run bench/ab_delivery.sh OLD_BIN_DIR NEW_BIN_DIR [-n "7 20"] [-s STEPS] [-k REPEATS]
@@ -52,9 +53,10 @@ for n in $counts; do
         domain=$((domain + 1))
         fastdds shm clean >/dev/null 2>&1 || true
         python3 - "$which" "$n" "$s" "$out" >>"$results" <<'PY'
-import json, os, sys
+import hashlib, json, os, sys
 which, n, s, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 m = json.load(open(os.path.join(out, "metrics.json")))
+digest = hashlib.sha256(open(os.path.join(out, "map.csv"), "rb").read()).hexdigest()
 received = sent = evaluations = poses = cpu = 0
 for f in os.listdir(os.path.join(out, "logs")):
     if f.startswith("agent-") and f.endswith(".stats.json"):
@@ -66,7 +68,8 @@ for f in os.listdir(os.path.join(out, "logs")):
         cpu += j.get("cpu_seconds", 0.0)
 print(json.dumps({"which": which, "n": n, "steps": s, "wall": m["wall_seconds"],
                   "received": received, "sent": sent, "evaluations": evaluations,
-                  "poses": poses, "cpu": cpu, "mean_neighbours": m["mean_neighbours"]}))
+                  "poses": poses, "cpu": cpu, "mean_neighbours": m["mean_neighbours"],
+                  "drops": m.get("drops", 0), "map": digest}))
 PY
       done
       echo "# $n agents, repeat $k, $which: done ($(cut -d' ' -f1 /proc/loadavg) load)"
@@ -81,7 +84,13 @@ steps = int(sys.argv[2])
 # (paper.yaml: sense_every 10, 20 iterations).
 def rounds(s): return s + (s + 9) // 10 * 20
 print(f"{'agents':>6} {'build':>5} {'ms/round':>9} {'recv/sent':>9} {'of all-to-all':>13} "
-      f"{'filter evals/sent':>17} {'mean nbrs':>9} {'poses/agent-step':>16} {'cpu ms/agent-step':>17}")
+      f"{'filter evals/sent':>17} {'mean nbrs':>9} {'poses/agent-step':>16} {'cpu ms/agent-step':>17} "
+      f"{'drops':>5} {'maps':>5}")
+# A run with drops, or a map that differs from the others of its size and length, did not
+# run the same swarm: its figures are not comparable (the last columns say so).
+maps = {}
+for r in rows:
+    maps.setdefault((r["n"], r["steps"]), set()).add(r["map"])
 for n in sorted({r["n"] for r in rows}):
     for which in ("old", "new"):
         long = [r for r in rows if r["n"] == n and r["which"] == which and r["steps"] == steps]
@@ -93,6 +102,8 @@ for n in sorted({r["n"] for r in rows}):
               f"{a['received'] / (a['sent'] * (n - 1)):>13.2f} {a['evaluations'] / a['sent']:>17.2f} "
               f"{a['mean_neighbours']:>9.2f} {a['poses'] / (n * steps):>16.2f} "
               f"{statistics.median(1000 * r['cpu'] / (n * steps) for r in long):>17.3f}"
+              f" {sum(r['drops'] for r in long + short):>5}"
+              f" {'same' if len(maps[(n, steps)]) == 1 else 'DIFFER':>5}"
               f"   (ms/round of each run: "
               f"{', '.join(f'{x:.2f}' for x in marg)})")
 PY

@@ -26,6 +26,7 @@ for p in flockmap-agent flockmap-leader flockmap-monitor; do
   expect2 "$p bad --peers" "--peers" "$bin/$p" "${extra[@]}" --profile peers --peers 1.2.3
   expect2 "$p server without --server" "--server" "$bin/$p" "${extra[@]}" --profile server
   expect2 "$p unknown option" "--bogus" "$bin/$p" "${extra[@]}" --bogus
+  expect2 "$p bad --heartbeat" "--heartbeat" "$bin/$p" "${extra[@]}" --heartbeat 0
 done
 expect2 "flockmap-agent without --id" "--id" "$bin/flockmap-agent"
 expect2 "flockmap-agent --id out of range" "--id" "$bin/flockmap-agent" --id 7

@@ -50,7 +50,7 @@ Sender sender_of_partitions(const std::vector<std::string>& partitions) {
   return roles == 1 ? found : Sender{};
 }
 
-fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
+fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat_seconds) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
@@ -66,8 +66,8 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents) {
   q.resource_limits().max_samples = (plan.writer_instances + 1) * plan.depth;
   q.resource_limits().allocated_samples = std::min(q.resource_limits().max_samples, 64);
   q.endpoint().history_memory_policy = frtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-  // A lost fragment must not stall a lock-step round for the default 3 s.
-  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 20'000'000);
+  // A lost fragment must not stall a lock-step round for the default 3 s (DdsOptions).
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(heartbeat_seconds);
   q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
   q.writer_resource_limits().reader_filters_allocation =
       eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 8,
@@ -132,7 +132,7 @@ const char* describe_status(frtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS s)
 }  // namespace
 
 DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
-    : bus_(bus), participant_listener_(*this) {
+    : bus_(bus), participant_listener_(*this), heartbeat_seconds_(options.heartbeat_seconds) {
 #if FLOCKMAP_TYPE_OBJECTS
   registerflockmapTypes();  // type objects, announced in discovery for eProsima's tools
 #endif
@@ -213,7 +213,7 @@ fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
 void DdsBus::Impl::add_writer(const std::string& topic_name) {
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
   fdds::DataWriter* w =
-      publisher_->create_datawriter(topics_.at(topic_name), writer_qos(plan, bus_.limits_.agents));
+      publisher_->create_datawriter(topics_.at(topic_name), writer_qos(plan, bus_.limits_.agents, heartbeat_seconds_));
   if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
   writers_[topic_name] = w;
 }
@@ -246,16 +246,17 @@ fdds::Subscriber* DdsBus::Impl::add_tile_endpoints() {
   }
   const QosPlan plan = qos_plan(kPoseTopic, bus_.limits_);
   fdds::DataWriter* w = tile_publisher_->create_datawriter(
-      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents));
+      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents, heartbeat_seconds_));
   fdds::DataWriter* b = beacon_publisher->create_datawriter(
-      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents));
+      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents, heartbeat_seconds_));
   // The iterates in the tiles too: an iterate goes only to neighbours, within r, and a reader
   // is matched with every writer within R - 2h > r (PoseRing), so the consensus writer need
   // not be matched with everyone's reader (each matched reader costs heartbeats,
   // acknowledgements and a GAP per iterate it does not pass).
   fdds::DataWriter* c = tile_publisher_->create_datawriter(
       topics_.at(kConsensusTopic),
-      writer_qos(qos_plan(kConsensusTopic, bus_.limits_), bus_.limits_.agents));
+      writer_qos(qos_plan(kConsensusTopic, bus_.limits_), bus_.limits_.agents,
+                 heartbeat_seconds_));
   if (w == nullptr || b == nullptr || c == nullptr) {
     throw std::runtime_error("could not create the DDS writers of the tiles");
   }

@@ -54,7 +54,7 @@ Sender sender_of_partitions(const std::vector<std::string>& partitions);
 inline constexpr int kWriteAttempts = 30;
 
 /// Every topic is reliable and keep-last, sized by its QosPlan (topics.hpp).
-fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents);
+fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat_seconds);
 /// `largest`: the longest payload a genuine sample of the topic takes (largest_sample_bytes).
 fdds::DataReaderQos reader_qos(const QosPlan& plan, std::size_t largest);
 
@@ -321,6 +321,7 @@ class DdsBus::Impl {
 
   DdsBus& bus_;
   ParticipantListener participant_listener_;
+  double heartbeat_seconds_;  ///< DdsOptions::heartbeat_seconds, for every writer
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

@@ -92,9 +92,16 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
                  "DDS participant lease in seconds (a dead peer is noticed after it); default 4, "
                  "N/5 for N > 20 agents")
       ->check(CLI::Range(0.5, 3600.0));
+  app.add_option("--heartbeat", o.heartbeat_ms,
+                 "milliseconds between a reliable writer's heartbeats to a reader that has not "
+                 "acknowledged (the longest a lost sample waits for its repair); default 20, "
+                 "100 for N > 10 agents")
+      ->check(CLI::Range(1.0, 10000.0));
 }
 
 double default_lease_seconds(int agents) { return std::max(4.0, agents / 5.0); }
+
+double default_heartbeat_ms(int agents) { return agents > 10 ? 100.0 : 20.0; }
 
 dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario& s) {
   dds::DdsOptions d;
@@ -102,6 +109,8 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
   d.server = o.server;
   d.domain = o.domain;
   d.lease_seconds = o.lease > 0.0 ? o.lease : default_lease_seconds(s.agents.count);
+  d.heartbeat_seconds =
+      (o.heartbeat_ms > 0.0 ? o.heartbeat_ms : default_heartbeat_ms(s.agents.count)) / 1000.0;
   std::string rest = o.peers;
   while (!rest.empty()) {
     const auto comma = rest.find(',');
@@ -146,6 +155,7 @@ std::vector<std::string> dds_arguments(const DdsCliOptions& o) {
                                 "--timeout",         std::to_string(o.peer_timeout),
                                 "--startup-timeout", std::to_string(o.startup_timeout)};
   if (o.lease > 0.0) a.insert(a.end(), {"--lease", std::to_string(o.lease)});
+  if (o.heartbeat_ms > 0.0) a.insert(a.end(), {"--heartbeat", std::to_string(o.heartbeat_ms)});
   if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});
   if (!o.server.empty()) a.insert(a.end(), {"--server", o.server});
   if (!o.secure.empty()) a.insert(a.end(), {"--secure", o.secure});

@@ -29,6 +29,10 @@ struct DdsOptions {
   std::uint32_t shm_segment_size = 0;
   /// Participant lease: a peer silent this long is dropped (kill -9 is noticed this way).
   double lease_seconds = 4.0;
+  /// How often a reliable writer heartbeats a reader that has not acknowledged a sample
+  /// (every sample also carries one): the longest a lost sample waits for its repair when
+  /// nothing else follows it, and, when readers answer late, how often they are asked again.
+  double heartbeat_seconds = 0.020;
   /// This process's resolved scenario (scenario_hash(), convert.hpp), announced with the protocol version
   /// in the participant's user data; 0: none (a tool).
   std::uint64_t scenario_hash = 0;

@@ -41,6 +41,7 @@ struct DdsCliOptions {
   double peer_timeout = 30.0;
   double startup_timeout = 60.0;
   double lease = 0.0;  ///< 0: default_lease_seconds(agents)
+  double heartbeat_ms = 0.0;  ///< --heartbeat; 0: default_heartbeat_ms(agents)
   /// --secure DIR: DDS Security with the certificate set in DIR (docs/SECURITY.md); empty:
   /// off. `flockmap run` also takes `auto` (a throwaway set in the run's folder).
   std::string secure;
@@ -57,6 +58,14 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
 /// with 4 s, one or two false "lease expired" drops in most 50-agent runs on a busy machine);
 /// a killed peer is noticed after it.
 double default_lease_seconds(int agents);
+
+/// The heartbeat period unless --heartbeat says otherwise: 20 ms up to 10 agents, 100 ms
+/// above. Each sample carries a heartbeat of its own, so the period only paces repairs and
+/// the asking again of readers that answer late; on one machine with more processes than a
+/// few per core they all answer late, and every sample was asked about 16 times (measured,
+/// 50 agents on 2 cores: 100 ms made a round 17 % (20 agents) and 21 % (50) faster). A lost
+/// sample that nothing follows waits up to the period for its repair.
+double default_heartbeat_ms(int agents);
 
 /// The same options as command-line arguments, to pass on to a child process.
 std::vector<std::string> dds_arguments(const DdsCliOptions& o);
