@@ -211,9 +211,8 @@ fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
 }
 
 void DdsBus::Impl::add_writer(const std::string& topic_name) {
-  const QosPlan plan = qos_plan(topic_name, bus_.limits_);
   fdds::DataWriter* w =
-      publisher_->create_datawriter(topics_.at(topic_name), writer_qos(plan, bus_.limits_.agents, heartbeat_seconds_));
+      publisher_->create_datawriter(topics_.at(topic_name), writer_qos_of(topic_name));
   if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
   writers_[topic_name] = w;
 }
@@ -244,19 +243,16 @@ fdds::Subscriber* DdsBus::Impl::add_tile_endpoints() {
   if (tile_publisher_ == nullptr || beacon_publisher == nullptr || tile_subscriber_ == nullptr) {
     throw std::runtime_error("could not create the DDS publishers and subscriber of the tiles");
   }
-  const QosPlan plan = qos_plan(kPoseTopic, bus_.limits_);
-  fdds::DataWriter* w = tile_publisher_->create_datawriter(
-      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents, heartbeat_seconds_));
-  fdds::DataWriter* b = beacon_publisher->create_datawriter(
-      topics_.at(kPoseTopic), writer_qos(plan, bus_.limits_.agents, heartbeat_seconds_));
+  fdds::DataWriter* w =
+      tile_publisher_->create_datawriter(topics_.at(kPoseTopic), writer_qos_of(kPoseTopic));
+  fdds::DataWriter* b =
+      beacon_publisher->create_datawriter(topics_.at(kPoseTopic), writer_qos_of(kPoseTopic));
   // The iterates in the tiles too: an iterate goes only to neighbours, within r, and a reader
   // is matched with every writer within R - 2h > r (PoseRing), so the consensus writer need
   // not be matched with everyone's reader (each matched reader costs heartbeats,
   // acknowledgements and a GAP per iterate it does not pass).
-  fdds::DataWriter* c = tile_publisher_->create_datawriter(
-      topics_.at(kConsensusTopic),
-      writer_qos(qos_plan(kConsensusTopic, bus_.limits_), bus_.limits_.agents,
-                 heartbeat_seconds_));
+  fdds::DataWriter* c = tile_publisher_->create_datawriter(topics_.at(kConsensusTopic),
+                                                          writer_qos_of(kConsensusTopic));
   if (w == nullptr || b == nullptr || c == nullptr) {
     throw std::runtime_error("could not create the DDS writers of the tiles");
   }
@@ -271,7 +267,8 @@ void DdsBus::Impl::move_tiles(const protocol::Tile* tile, const std::vector<prot
     fdds::PublisherQos q = tile_publisher_->get_qos();
     q.partition() = partitions(secure_ ? &own_name_ : nullptr, {protocol::partition_of(*tile)});
     if (tile_publisher_->set_qos(q) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("could not move the pose and consensus writers to " + protocol::partition_of(*tile));
+      throw std::runtime_error("could not move the pose and consensus writers to " +
+                               protocol::partition_of(*tile));
     }
   }
   if (around != nullptr) {

@@ -308,6 +308,10 @@ class DdsBus::Impl {
   void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
                   Convert<Wire> convert, fdds::Subscriber* subscriber = nullptr);
   void add_writer(const std::string& topic_name);
+  /// The QoS of a writer of `topic` (its QosPlan, sized from the swarm, and the heartbeat).
+  fdds::DataWriterQos writer_qos_of(const std::string& topic) const {
+    return writer_qos(qos_plan(topic, bus_.limits_), bus_.limits_.agents, heartbeat_seconds_);
+  }
   /// Neighbour-only poses (Limits::locality): an agent's pose and consensus writers on a
   /// publisher of its own whose partition is its tile, its beacon writer (kPoseBeacon) in
   /// kBeaconPartition, and the subscriber for its pose and consensus readers (tiles around
@@ -315,8 +319,8 @@ class DdsBus::Impl {
   /// it is.
   fdds::Subscriber* add_tile_endpoints();
   /// The agent moved to other tiles (PoseRing::update): its pose and consensus writers into
-  /// `tile`, its readers of both onto `around`. Fast DDS announces the change and matches again; a newly
-  /// matched writer sends its history (transient local).
+  /// `tile`, its readers of both onto `around`. Fast DDS announces the change and matches
+  /// again; a newly matched writer sends its history (transient local).
   void move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
 
   DdsBus& bus_;

@@ -61,10 +61,11 @@ double default_lease_seconds(int agents);
 
 /// The heartbeat period unless --heartbeat says otherwise: 20 ms up to 10 agents, 100 ms
 /// above. Each sample carries a heartbeat of its own, so the period only paces repairs and
-/// the asking again of readers that answer late; on one machine with more processes than a
-/// few per core they all answer late, and every sample was asked about 16 times (measured,
-/// 50 agents on 2 cores: 100 ms made a round 17 % (20 agents) and 21 % (50) faster). A lost
-/// sample that nothing follows waits up to the period for its repair.
+/// the asking again of readers that answer late; on one machine with many more processes
+/// than cores they all answer late (50 agents on 2 cores: 16 HEARTBEAT submessages per
+/// DATA). Measured on 2 cores, 100 ms instead of 20 made a round 17 % faster at 20 agents
+/// and 21 % at 50 (docs/LOCALITY.md). A lost sample that nothing follows waits up to the
+/// period for its repair.
 double default_heartbeat_ms(int agents);
 
 /// The same options as command-line arguments, to pass on to a child process.
