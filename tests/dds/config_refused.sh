@@ -21,8 +21,7 @@ rc=$?
 cat "$work/intruder.log"
 check "the agent with another scenario exits 2 (got $rc)" test $rc -eq 2
 check "naming the key" grep -q "bad input: .*agents.comm_range" "$work/intruder.log"
-timeout 120 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 120
 rrc=$?
 check "the swarm completes undisturbed (exit $rrc)" test $rrc -eq 0
 check "nobody joined" test "$(json "$work/run/metrics.json" "m['joined_agents']")" = "[]"

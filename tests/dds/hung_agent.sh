@@ -16,8 +16,7 @@ victim=$(first_uninformed "$work/run")
 pid=$(agent_pid "$work/run" "$victim")
 check "agent $victim is running (pid $pid)" test -n "$pid"
 kill -STOP "$pid"
-timeout 120 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 120
 rc=$?
 kill -9 "$pid" 2>/dev/null
 cat "$work/run.out"

@@ -21,11 +21,9 @@ pos=$(awk -F, '$2 == 1 { x = $3; y = $4 } END { printf "%.3f,%.3f", x + 0.3, y }
   >"$work/joiner.log" 2>&1 &
 joiner=$!
 cleanup_pids+=($joiner)
-timeout 200 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 200
 rc=$?
-timeout 30 tail --pid=$joiner -f /dev/null
-wait $joiner
+await_run $joiner 30
 jrc=$?
 cat "$work/run.out"
 check "the run completes with exit 0" test $rc -eq 0

@@ -13,8 +13,7 @@ run=$!
 cleanup_pids+=($run)
 wait_for_steps "$work/run" 600
 check "the leader is running" pkill -9 -f "flockmap-leader --scenario $work/run/"
-timeout 150 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 150
 rc=$?
 cat "$work/run.out" | grep -v "^step"
 check "the run completes with exit 0 (got $rc)" test $rc -eq 0

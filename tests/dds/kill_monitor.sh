@@ -15,8 +15,7 @@ run=$!
 cleanup_pids+=($run)
 wait_for_steps "$work/run" 600
 check "the monitor is running" pkill -9 -f "flockmap-monitor --scenario $work/run/"
-timeout 150 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 150
 rc=$?
 grep -v "^step" "$work/run.out"
 check "the run completes with exit 0 (got $rc)" test $rc -eq 0
@@ -51,8 +50,7 @@ cleanup_pids+=($run)
 wait_for_steps "$work/end" 1000
 stop_monitor_until_finished "$work/end" 1440 "near the end: "
 pkill -KILL -f "flockmap-monitor --scenario $work/end/"
-timeout 150 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 150
 rc=$?
 grep -v "^step" "$work/end.out"
 check "near the end: the run completes with exit 0 (got $rc)" test $rc -eq 0

@@ -100,6 +100,25 @@ stop_monitor_until_finished() {
   check "${label}the swarm finished while the monitor was stopped ($n of 8)" test "$n" = 8
 }
 
+# await_run PID SECONDS: waits for the run PID and returns its exit code. A run still going after
+# SECONDS has hung: it is stopped (SIGTERM, then SIGKILL, with every process of the test's
+# folder), where each process was is shown, and the result is 124, so that the test fails and
+# says why instead of waiting for ctest's timeout.
+await_run() {
+  local pid=$1
+  if timeout "$2" tail --pid="$pid" -f /dev/null; then
+    wait "$pid"
+    return
+  fi
+  echo "the run did not finish within $2 s (hung): stopping it"
+  for d in "$work"/*/logs; do [[ -d $d ]] && show_logs "${d%/logs}"; done
+  kill -TERM "$pid" 2>/dev/null
+  timeout 20 tail --pid="$pid" -f /dev/null || kill -KILL "$pid" 2>/dev/null
+  pkill -KILL -f -- "$work/" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  return 124
+}
+
 show_logs() {  # show_logs RUN_DIR: the end of every process log, when something went wrong
   for f in "$1"/logs/*.log; do
     [[ -f $f ]] || continue

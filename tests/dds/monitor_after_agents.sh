@@ -21,8 +21,7 @@ stop_monitor_until_finished "$work/run" $((steps - 60)) ""
 pkill -KILL -f "flockmap-agent --id [0-9]* --scenario $work/run/"
 sleep 0.5
 pkill -KILL -f "flockmap-monitor --scenario $work/run/"
-timeout 120 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 120
 rc=$?
 grep -v "^step" "$work/run.out"
 check "the run ends with exit 1 (got $rc)" test $rc -eq 1

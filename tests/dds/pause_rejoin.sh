@@ -13,8 +13,7 @@ lease=3
 run=$!
 cleanup_pids+=($run)
 pause_agent "$work/run" $((2 * lease + 2))
-timeout 120 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 200
 rc=$?
 cat "$work/run.out"
 check "the run completes with exit 0" test $rc -eq 0

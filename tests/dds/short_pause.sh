@@ -13,8 +13,7 @@ short_scenario "$src" 1500 "$work/s.yaml" || exit 1
 run=$!
 cleanup_pids+=($run)
 pause_agent "$work/run" "$pause"
-timeout 120 tail --pid=$run -f /dev/null
-wait $run
+await_run $run 120
 rc=$?
 cat "$work/run.out"
 check "the run completes with exit 0" test $rc -eq 0
