@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     loop.joining = join;
     loop.needs_monitor = false;  // the swarm never waits for the monitor
     loop.give_up = [&runner](const std::vector<core::AgentId>& agents) { runner.give_up(agents); };
+    loop.report = &runtime::report_requested();
     loop.describe = [&runner] {
       std::string ids;
       for (core::AgentId a : runner.waiting_for()) ids += " " + std::to_string(a);

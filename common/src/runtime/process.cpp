@@ -9,8 +9,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <thread>
 
+#include <fastdds/dds/log/Log.hpp>
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
@@ -21,8 +25,44 @@
 namespace flockmap::runtime {
 
 namespace {
+
+namespace flog = eprosima::fastdds::dds;
+
+// Fast DDS's errors and its transports' warnings, into this process's log: the shared-memory
+// transport, for one, says there when it finds a peer's port unhealthy and makes it anew,
+// which is how a process can go deaf with no error of ours (Fast DDS's default consumer
+// prints errors only, to stdout). Other warnings are left out: a 7-agent run makes about 650,
+// nearly all expected ones (partitions that differ, by design of the tiles; QoS updates on a
+// tile move; proxies unmatched at the end), as is the transport's "Buffer is being
+// invalidated" (a full segment recycling its oldest buffer; reliability repairs). The first
+// 20 of each category are logged.
+class SpdlogConsumer : public flog::LogConsumer {
+ public:
+  void Consume(const flog::Log::Entry& e) override {
+    const std::string category = e.context.category != nullptr ? e.context.category : "?";
+    if (e.kind != flog::Log::Kind::Error &&
+        (category.rfind("RTPS_TRANSPORT", 0) != 0 ||
+         e.message.find("Buffer is being invalidated") != std::string::npos)) {
+      return;
+    }
+    std::lock_guard<std::mutex> held(mutex_);
+    const std::uint64_t seen = ++seen_[category];
+    if (seen > kPerCategory) return;
+    const auto level = e.kind == flog::Log::Kind::Error ? spdlog::level::err : spdlog::level::warn;
+    spdlog::log(level, "Fast DDS [{}]: {}{}", category, e.message,
+                seen == kPerCategory ? " (further ones of this category are not logged)" : "");
+  }
+
+ private:
+  static constexpr std::uint64_t kPerCategory = 20;
+  std::mutex mutex_;
+  std::map<std::string, std::uint64_t> seen_;
+};
+
 std::atomic<bool> g_stop{false};
+std::atomic<bool> g_report{false};
 extern "C" void on_stop_signal(int /*sig*/) { g_stop.store(true); }
+extern "C" void on_report_signal(int /*sig*/) { g_report.store(true); }
 }  // namespace
 
 void init_logging(const std::string& name) {
@@ -31,6 +71,9 @@ void init_logging(const std::string& name) {
   logger->set_pattern("%H:%M:%S.%e %n %l: %v");
   spdlog::set_default_logger(logger);
   spdlog::cfg::load_env_levels();  // SPDLOG_LEVEL=debug: discovery events and more
+  flog::Log::ClearConsumers();
+  flog::Log::RegisterConsumer(std::make_unique<SpdlogConsumer>());
+  flog::Log::SetVerbosity(flog::Log::Kind::Warning);
 }
 
 ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso) {
@@ -66,10 +109,20 @@ const std::atomic<bool>& stop_requested() {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
+    struct sigaction report {};
+    report.sa_handler = on_report_signal;
+    sigemptyset(&report.sa_mask);
+    report.sa_flags = SA_RESTART;
+    sigaction(SIGUSR1, &report, nullptr);
     return true;
   }();
   (void)installed;
   return g_stop;
+}
+
+std::atomic<bool>& report_requested() {
+  (void)stop_requested();  // installs the handlers
+  return g_report;
 }
 
 void wait_until_gone(dds::DdsBus& bus, dds::Role role, double lease_seconds,

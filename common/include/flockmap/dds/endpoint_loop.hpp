@@ -35,6 +35,9 @@ struct LoopOptions {
   std::string scenario_yaml;
   /// What the runner is doing, for the log when a wait times out (may be empty).
   std::function<std::string()> describe;
+  /// When set (runtime::report_requested, by SIGUSR1), the loop logs `describe` at its next
+  /// turn and clears it: where a live process is, without waiting for a timeout. May be null.
+  std::atomic<bool>* report = nullptr;
   /// Called when the runner has waited a whole timeout for agents this process already
   /// suspects (the monitor waits for those, and an agent that suspects every other member:
   /// MonitorRunner::give_up, AgentRunner::give_up). Empty: none.
@@ -181,6 +184,9 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       bus.receive();
       seen_events = bus.events();
       if (stop) return LoopResult::interrupted;
+      if (o.report != nullptr && o.report->exchange(false) && o.describe) {
+        spdlog::info("asked where it is: {}", o.describe());
+      }
       if (taken_twice(bus, stats)) return LoopResult::name_taken;
       progressed = runner.poll();
       if (progressed && after_poll) after_poll();

@@ -29,6 +29,11 @@ ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso)
 /// Set by SIGINT or SIGTERM (handlers installed on first call).
 const std::atomic<bool>& stop_requested();
 
+/// Set by SIGUSR1 (`kill -USR1 PID`): the endpoint loop logs, once, where this process is and
+/// what it waits for (LoopOptions::report), and clears it. The handler is installed with
+/// stop_requested's.
+std::atomic<bool>& report_requested();
+
 /// For a process that takes over from a lost one of the same name (the leader or the monitor,
 /// --resume): until the lost one's lease has run out everywhere, the others still bind the name
 /// to it and refuse what we send (and what they refused would not come again). Waits until
