@@ -95,6 +95,10 @@ flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
 # A pause shorter than the lease (4 s, lease 6 s): nothing changes, the map is sim's, the agent
 # keeps its participant (docs/MEMBERSHIP.md, "A paused process").
 flockmap_add_dds_test(dds_short_pause short_pause.sh 27)
+# A stall stays local over DDS: 50 agents, the one at the flock's edge paused 15 s (lease 40 s);
+# each agent's lead over it against its hops from it (docs/LOCALITY.md, "How far a stall
+# spreads"), then the run byte-identical to sim's.
+flockmap_add_dds_test(dds_stall_local stall_local.sh 31)
 flockmap_add_dds_test(dds_join_running join_running.sh 18)
 flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
 flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)
