@@ -114,8 +114,12 @@ TEST_CASE("a reader is matched with every writer within reach - 2 hysteresis",
   for (int k = 1; k <= 100; ++k) ring.update({0.1 + 0.01 * k, 0.1});  // 1.0 in steps of 0.01
   CHECK(ring.writer_moves() + ring.reader_moves() >= 1);
   CHECK(ring.reader_moves() <= static_cast<std::uint64_t>(1.0 / plan.hysteresis) + 1);
-  // No locality for an unbounded speed.
+  // No locality for an unbounded speed, nor for one so large that the ring would hold more
+  // than kMaxRingTiles tiles (a million made billions: std::bad_alloc).
   CHECK_FALSE(protocol::LocalityPlan::for_swarm(1.2, INFINITY, 10).enabled());
+  CHECK_FALSE(protocol::LocalityPlan::for_swarm(1.2, 1e6 * 0.02, 10).enabled());
+  CHECK_FALSE(protocol::LocalityPlan::for_swarm(1.2, 0.4, 10).enabled());
+  CHECK(protocol::LocalityPlan::for_swarm(1.2, 0.25, 10).enabled());
 }
 
 TEST_CASE("the paper scenario with neighbour-only poses: every neighbour read, the same bits",

@@ -14,6 +14,13 @@ LocalityPlan LocalityPlan::for_swarm(double r, double d, int beacon_every) {
   plan.hysteresis = r / 4.0;
   plan.tile = r / 2.0;
   plan.reach = r + 2.0 * (beacon_every + 2) * d + 2.0 * plan.hysteresis;
+  // A reader reads the tiles of a square of side 2 reach around its anchor: with agents that
+  // can move far in a step, more than kMaxRingTiles of them (a partition each, in every
+  // discovery message of the reader) cost more than they save, and a speed of a million made
+  // billions (flockmap sim: std::bad_alloc). Then every pose goes to everyone, as with an
+  // unbounded speed.
+  const double side = 2.0 * plan.reach / plan.tile + 2.0;
+  if (!(side * side <= kMaxRingTiles)) return LocalityPlan{};
   return plan;
 }
 

@@ -45,8 +45,10 @@ struct LocalityPlan {
   /// matched_within(); the plan makes that r + 2 (beacon_every + 2) d, so that the bound of
   /// local waiting (r + |t - s| d from j's pose of step s) still excludes j while its next
   /// beacon is on its way, both having moved, and the two of them two steps apart. No
-  /// locality for an unbounded speed (d infinite) or r <= 0.
+  /// locality for an unbounded speed (d infinite), r <= 0, or a ring of more than
+  /// kMaxRingTiles tiles (d large against r: a speed of 15 with the paper's r and dt).
   static LocalityPlan for_swarm(double r, double d, int beacon_every);
+  static constexpr double kMaxRingTiles = 1024;
 };
 
 /// Whether an agent's pose of `step` goes to everyone: at a beacon step, at its first pose
