@@ -26,8 +26,12 @@ cy = sum(float(r["y"]) for r in rows) / len(rows)
 print(max(rows, key=lambda r: (float(r["x"]) - cx) ** 2 + (float(r["y"]) - cy) ** 2)["agent"])
 EOF
 )
+# Over UDP on 127.0.0.1, not shared memory: with 52 processes on 2 cores beside the rest of
+# the suite, shared memory lost an unpaused agent for good in 1 of 4 runs (its peers saw its
+# 40 s lease run out at step 57: docs/LOCALITY.md, "Next"), which is not what this test is
+# about; the stall spreads the same over either.
 "$bin/flockmap" run --scenario "$work/s.yaml" --agents $n --out "$work/run" --domain "$domain" \
-  --lease 40 --timeout 60 --no-plots >"$work/run.out" 2>&1 &
+  --profile peers --peers 127.0.0.1 --lease 40 --timeout 60 --no-plots >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
 wait_for_steps "$work/run" 150 240
