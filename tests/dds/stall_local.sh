@@ -61,10 +61,12 @@ done
 # Where each agent was: its answer to SIGUSR1, "asked where it is: step S, ...". The paused
 # agent's step is its neighbours' (they wait for it there); the hops are sim's neighbour graph
 # at that step (the positions of the run, since the files are sim's).
-python3 - "$work/run/logs" "$work/sim/trajectories.csv" "$edge" $n $L <<'EOF' >"$work/leads.txt"
+# The communication range and the sensing period, from the scenario the run used.
+key() { sed -n -E "s/^  $1: *([0-9.]+).*/\1/p" "$work/run/scenario.yaml" | head -n 1; }
+python3 - "$work/run/logs" "$work/sim/trajectories.csv" "$edge" $n $L "$(key comm_range)" "$(key sense_every)" <<'EOF' >"$work/leads.txt"
 import collections, csv, re, sys
 logs, traj, edge, n, L = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
-r = 1.2  # the paper scenario's comm_range
+r, sense_every = float(sys.argv[6]), int(sys.argv[7])
 step, waits = {}, {}
 for a in range(n):
     if a == edge:
@@ -97,10 +99,10 @@ rows = sorted((hops.get(a, -1), step[a] - stopped, a) for a in step)
 print("hops:lead", " ".join(f"{h}:{d}" for h, d, _ in rows))
 # A stall spreads at least one hop a step (an agent needs the pose of each neighbour at each
 # step): an agent h hops away is at most h - 1 steps ahead. And at most one hop a wait: a
-# step has one (the poses), a sensing step L (its consensus rounds; every sense_every = 10
-# steps), so it is at least h - 1 - L k ahead, k the sensing steps it crossed.
+# step has one (the poses), a sensing step L (its consensus rounds), so it is at least
+# h - 1 - L k ahead, k the sensing steps it crossed.
 def sensing(a, b):
-    return sum(1 for t in range(a, b + 1) if t % 10 == 0)
+    return sum(1 for t in range(a, b + 1) if t % sense_every == 0)
 print("beyond_bound", " ".join(str(a) for h, d, a in rows if h < 1 or d > h - 1))
 print("below_bound", " ".join(str(a) for h, d, a in rows if d < h - 1 - L * sensing(stopped, stopped + h - 1)))
 print("farthest_lead", max(d for _, d, _ in rows))
