@@ -41,8 +41,15 @@ protocol::MeasurementReport AgentNode::sense(core::Step t) {
 }
 
 protocol::Iterate AgentNode::iterate(core::Step t, int round) const {
-  return {config_.id,           t,      round, static_cast<std::int32_t>(neighbour_ids_.size()),
-          neighbour_ids_, config_.sensing_range, state_};
+  protocol::Iterate it;
+  it.agent = config_.id;
+  it.step = t;
+  it.round = round;
+  it.degree = static_cast<std::int32_t>(neighbour_ids_.size());
+  it.neighbours = neighbour_ids_;
+  it.sensing_range = config_.sensing_range;
+  it.cells = state_;
+  return it;
 }
 
 void AgentNode::consensus_round(const std::vector<const protocol::Iterate*>& neighbour_iterates,

@@ -268,6 +268,9 @@ bool AgentRunner::advance() {
       node_.observe_poses(poses);
       if (observer_) observer_(node_.id(), t, poses);
       excluded_.clear();
+      // Members we go on without although they may have our pose and count us as a
+      // neighbour: our iterates must tell them that we leave them out (Iterate::without).
+      left_out_ = roster_.suspects;
       if (schedule_.selects(t)) {
         announced_ = false;
         phase_ = Phase::roles;
@@ -307,14 +310,19 @@ bool AgentRunner::advance() {
             // Gone during this step: left out of the rest of its rounds.
             membership_.propose_leave(n, t);
             excluded_.insert(std::upper_bound(excluded_.begin(), excluded_.end(), n), n);
+            // It may still be there and use ours: from our next iterate on it leaves us out
+            // too (the round it may already have used stays one-sided).
+            if (!contains(left_out_, n)) {
+              left_out_.insert(std::upper_bound(left_out_.begin(), left_out_.end(), n), n);
+            }
             continue;
           }
           waiting_for_.push_back(n);
           continue;
         }
-        if (!contains(it->neighbours, node_.id())) {
-          // n did not take us for a neighbour at this step (its view differed): neither side
-          // uses the other's iterates, so the weights stay symmetric.
+        if (!contains(it->neighbours, node_.id()) || contains(it->without, node_.id())) {
+          // n did not take us for a neighbour at this step (its view differed), or went on
+          // without us: neither side uses the other's iterates, so the weights stay symmetric.
           excluded_.insert(std::upper_bound(excluded_.begin(), excluded_.end(), n), n);
           continue;
         }
@@ -328,7 +336,7 @@ bool AgentRunner::advance() {
       node_.consensus_round(received, round_);
       ++round_;
       if (round_ < schedule_.rounds) {
-        bus_.publish(node_.iterate(t, round_));
+        publish_iterate(t, round_);
       } else {
         node_.finish_consensus();
         enter_command_phase();
@@ -431,7 +439,7 @@ void AgentRunner::start_sensing_or_control() {
   if (schedule_.senses(t) && schedule_.rounds > 0) {
     bus_.publish(node_.sense(t));
     round_ = 0;
-    bus_.publish(node_.iterate(t, 0));
+    publish_iterate(t, 0);
     phase_ = Phase::iterates;
   } else {
     if (schedule_.senses(t)) {
@@ -440,6 +448,12 @@ void AgentRunner::start_sensing_or_control() {
     }
     enter_command_phase();
   }
+}
+
+void AgentRunner::publish_iterate(core::Step t, int round) {
+  protocol::Iterate it = node_.iterate(t, round);
+  it.without = left_out_;
+  bus_.publish(it);
 }
 
 void AgentRunner::enter_command_phase() {

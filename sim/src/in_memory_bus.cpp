@@ -68,13 +68,14 @@ class InMemoryHub::Endpoint final : public protocol::Bus {
   const protocol::Pose* pose_at_or_before(core::AgentId a, core::Step s) override {
     return filtered() ? seen().at_or_before(a, s) : box().pose_at_or_before(a, s);
   }
-  // An iterate reaches only the agents it names (its sender's neighbours of the step), as
-  // over DDS, where a writer-side filter never sends it to anyone else; with locality, only
-  // those whose tiles read its sender's.
+  // An iterate reaches only the agents it names (its sender's neighbours of the step, and
+  // those it leaves out), as over DDS, where a writer-side filter never sends it to anyone
+  // else; with locality, only those whose tiles read its sender's.
   const protocol::Iterate* iterate(core::AgentId a, core::Step s, int round) override {
     const protocol::Iterate* it = box().iterate(a, s, round);
     if (it == nullptr || !self_) return it;
-    if (std::binary_search(it->neighbours.begin(), it->neighbours.end(), *self_) &&
+    if ((std::binary_search(it->neighbours.begin(), it->neighbours.end(), *self_) ||
+         std::binary_search(it->without.begin(), it->without.end(), *self_)) &&
         !hub_.hidden(*it, *self_)) {
       return it;
     }
@@ -156,7 +157,10 @@ bool InMemoryHub::suspected(core::AgentId a) const {
 bool InMemoryHub::suspects(int e, core::AgentId a, core::Step needed_from) const {
   if (suspected(a)) return true;
   const Link* l = e == a ? nullptr : link(e, a);
-  if (l != nullptr && l->cut_since >= 0 && link_suspected(*l)) return true;
+  if (l != nullptr && l->cut_since >= 0 && link_suspected(*l) &&
+      (l->cut_from < 0 || l->cut_from == a)) {
+    return true;
+  }
   const auto lost = lost_.find({a, e});
   return lost != lost_.end() && lost->second >= needed_from;
 }
@@ -212,6 +216,12 @@ void InMemoryHub::cut(int x, int y, long passes) {
   Link& l = links_[link_key(x, y)];
   l.cut_since = pass_;
   l.cut_until = pass_ + passes;
+  l.cut_from = -1;
+}
+
+void InMemoryHub::cut_one_way(int from, int to, long passes) {
+  cut(from, to, passes);
+  links_[link_key(from, to)].cut_from = from;
 }
 
 void InMemoryHub::delay(int x, int y, int hold, long passes) {
@@ -232,7 +242,7 @@ std::size_t InMemoryHub::tick() {
       for (const Held& h : l.held) drop(h.from, h.to, h.step);
       l.held.clear();
     }
-    if (l.cut_since >= 0 && pass_ >= l.cut_until) l.cut_since = l.cut_until = -1;
+    if (l.cut_since >= 0 && pass_ >= l.cut_until) l.cut_since = l.cut_until = l.cut_from = -1;
     if (l.delay_until >= 0 && pass_ >= l.delay_until) l.delay_until = -1;
     if (l.cut_since >= 0) continue;
     while (!l.held.empty() && l.held.front().due <= pass_) {
@@ -313,12 +323,14 @@ void InMemoryHub::publish_local(core::AgentId from, const protocol::Pose& m) {
 
 void InMemoryHub::note_iterate(core::AgentId from, const protocol::Iterate& m) {
   const protocol::PoseRing& ring = rings_[static_cast<std::size_t>(from)];
-  for (const core::AgentId e : m.neighbours) {
-    if (e < 0 || e >= capacity_ || e == from) continue;
-    const protocol::PoseRing& other = rings_[static_cast<std::size_t>(e)];
-    if (ring.placed() && other.placed() && other.reads(ring.writer_tile())) continue;
-    ++counts_.iterate_unmatched;
-    unmatched_[{from, m.step, m.round}].push_back(e);
+  for (const auto* named : {&m.neighbours, &m.without}) {
+    for (const core::AgentId e : *named) {
+      if (e < 0 || e >= capacity_ || e == from) continue;
+      const protocol::PoseRing& other = rings_[static_cast<std::size_t>(e)];
+      if (ring.placed() && other.placed() && other.reads(ring.writer_tile())) continue;
+      ++counts_.iterate_unmatched;
+      unmatched_[{from, m.step, m.round}].push_back(e);
+    }
   }
 }
 

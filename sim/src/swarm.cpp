@@ -86,8 +86,8 @@ void InProcessSwarm::check_link_fault(const Fault& f) const {
 
 void InProcessSwarm::add_fault(const Fault& f) {
   const auto capacity = std::max(scenario_.agents.capacity, scenario_.agents.count);
-  if (f.kind == Fault::Kind::cut || f.kind == Fault::Kind::delay ||
-      f.kind == Fault::Kind::partition) {
+  if (f.kind == Fault::Kind::cut || f.kind == Fault::Kind::cut_one_way ||
+      f.kind == Fault::Kind::delay || f.kind == Fault::Kind::partition) {
     check_link_fault(f);
     // The ends of the links read their own copies of the samples from the start.
     if (f.kind == Fault::Kind::partition) {
@@ -154,6 +154,7 @@ void InProcessSwarm::start_link_faults() {
       continue;
     }
     if (f.kind == Fault::Kind::cut) hub_.cut(f.agent, f.peer, f.passes);
+    if (f.kind == Fault::Kind::cut_one_way) hub_.cut_one_way(f.agent, f.peer, f.passes);
     if (f.kind == Fault::Kind::delay) hub_.delay(f.agent, f.peer, f.hold, f.passes);
     if (f.kind == Fault::Kind::partition) {
       // Every link between the group and the rest (the other agents, the leader, the monitor).

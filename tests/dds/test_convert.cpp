@@ -193,17 +193,29 @@ TEST_CASE("malformed membership fields are refused with the reason",
   w.view({1, 2});  // 7 agents fit in one byte
   CHECK(refused("a view of 2 bytes"));
 
-  protocol::Iterate it{3, 5, 0, 2, {1, 4}, 1.0, {}};
+  protocol::Iterate it{3, 5, 0, 2, {1, 4}, {0, 6}, 1.0, {}};
   wire::Iterate wi;
   dds::to_wire(it, wi);
   protocol::Iterate back;
   REQUIRE(dds::from_wire(wi, limits(), back).empty());
   CHECK(back.neighbours == it.neighbours);
+  CHECK(back.without == it.without);
   wi.neighbours({4, 1});
   CHECK(dds::from_wire(wi, limits(), back).find("not ascending") != std::string::npos);
   wi.neighbours({1});
   CHECK(dds::from_wire(wi, limits(), back).find("neighbour list of 1 for degree 2") !=
         std::string::npos);
+  // The members it leaves out: named once each, in order, never itself.
+  dds::to_wire(it, wi);
+  wi.without({6, 0});
+  CHECK(dds::from_wire(wi, limits(), back).find("left out not ascending") != std::string::npos);
+  wi.without({3});
+  CHECK(dds::from_wire(wi, limits(), back).find("leaves itself out") != std::string::npos);
+  wi.without({9});
+  CHECK(dds::from_wire(wi, limits(), back).find("agent left out id 9 outside") !=
+        std::string::npos);
+  wi.without({0, 1, 2, 4, 5, 6, 7});
+  CHECK(dds::from_wire(wi, limits(), back).find("too many left out") != std::string::npos);
 }
 
 TEST_CASE("a participant's user data carries its protocol version and scenario hash",

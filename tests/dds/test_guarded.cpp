@@ -15,6 +15,7 @@
 #include "flockmap/scenario/scenario.hpp"
 #include "flockmapPubSubTypes.h"
 #include "guarded.hpp"
+#include "recipient_filter.hpp"
 
 namespace {
 
@@ -88,4 +89,37 @@ TEST_CASE("a boolean byte other than 0 or 1, a bad encapsulation, or too long a 
   CHECK(fdd::detail::take_refusal().empty());
   CHECK(out.agent() == 3);
   CHECK(out.informed());
+}
+
+TEST_CASE("the consensus filter passes an iterate to the agents it names: its neighbours and "
+          "the members it leaves out") {
+  flockmap::wire::Iterate w;
+  w.agent(3);
+  w.step(10);
+  w.round(2);
+  w.degree(2);
+  w.neighbours({1, 4});
+  w.without({0, 6});
+  w.sensing_range(1.0);
+  w.cells({7, 8});
+  w.x({0.5, 0.25});
+  w.y({1.0, 1.0});
+  w.variance({0.1, 0.1});
+  flockmap::wire::IteratePubSubType type;
+  SerializedPayload_t payload(type.getSerializedSizeProvider(&w)());
+  REQUIRE(type.serialize(&w, &payload));
+  for (std::int32_t a : {0, 1, 4, 6}) CHECK(fdd::iterate_names(payload, a));
+  for (std::int32_t a : {2, 3, 5, 7, 8}) CHECK_FALSE(fdd::iterate_names(payload, a));
+  w.without({});
+  REQUIRE(type.serialize(&w, &payload));
+  CHECK_FALSE(fdd::iterate_names(payload, 0));
+  CHECK(fdd::iterate_names(payload, 4));
+  // Cut short inside the lists: no one's.
+  w.without({0, 6});
+  REQUIRE(type.serialize(&w, &payload));
+  // Encapsulation 4; agent 4, padding 4, step 8, round 4, degree 4, neighbours 4 + 2 x 4,
+  // then the count of those left out and the first of them (0): 48 bytes.
+  payload.length = 48;
+  CHECK(fdd::iterate_names(payload, 0));
+  CHECK_FALSE(fdd::iterate_names(payload, 6));
 }

@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
     w.round(n);
     w.degree(2);
     w.neighbours({1, 3});
+    if (n == 1) w.without({0});  // one member it went on without
     w.sensing_range(l.sensing_range[2]);  // the scenario's (a physical bound)
     for (int c = 5; c < 5 + 4 * (n + 1) && c < cells; ++c) {
       w.cells().push_back(c);

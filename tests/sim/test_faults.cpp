@@ -393,6 +393,63 @@ TEST_CASE("a cut link makes its ends drop one another; they rejoin and the map i
   CHECK(same_bits(brief.estimate, clean.estimate));
 }
 
+TEST_CASE("a link cut one way is suspected only by the end that no longer hears",
+          "[sim][faults]") {
+  sim::InMemoryHub hub(3);
+  for (int e : {0, 1, 2, sim::InMemoryHub::kObserver}) hub.watch(e);
+  hub.set_detect_passes(5);
+  auto pose = [](core::AgentId a, core::Step s) {
+    protocol::Pose p;
+    p.agent = a;
+    p.step = s;
+    return p;
+  };
+  hub.cut_one_way(0, 1, 10);
+  hub.agent(0).publish(pose(0, 0));
+  hub.agent(1).publish(pose(1, 0));
+  hub.tick();
+  CHECK(hub.agent(1).pose(0, 0) == nullptr);  // held
+  CHECK(hub.agent(0).pose(1, 0) != nullptr);  // the other way is sound
+  CHECK(hub.agent(2).pose(0, 0) != nullptr);
+  for (int i = 0; i < 4; ++i) hub.tick();
+  CHECK(hub.agent(1).suspected(0));
+  CHECK_FALSE(hub.agent(0).suspected(1));
+  CHECK_FALSE(hub.agent(2).suspected(0));
+  CHECK(hub.dropped() == 1);
+  hub.agent(1).publish(pose(1, 1));
+  CHECK(hub.agent(0).pose(1, 1) != nullptr);
+  for (int i = 0; i < 5; ++i) hub.tick();
+  CHECK_FALSE(hub.changes_pending());
+  hub.agent(0).publish(pose(0, 1));
+  CHECK(hub.agent(1).pose(0, 1) != nullptr);
+}
+
+TEST_CASE("a link cut one way: the end that hears is told at once that it was left out",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // Once agent 2 has sent its pose of step 999, for 400 passes, nothing it sends reaches agent
+  // 3, while 3's samples reach 2. At the sensing step 1000, 3 suspects 2, goes on without its
+  // pose and proposes that it leave; 2, which holds 3's pose and counts 3 as a neighbour,
+  // waits for 3's iterates, which name only 3's neighbours. Unless 3 tells it that it was
+  // left out (Iterate::without), 2 waits for good, and the neighbours of 2 wait for 2 (3's
+  // own neighbours among them): measured before Iterate::without, the swarm stalled at step
+  // 1000 (agent 2 in round 0 waiting for 3, the others in rounds 1 to 3), which over DDS only
+  // a timeout ends, by dropping 3 as well.
+  const sim::Fault cut = link(sim::Fault::Kind::cut_one_way, 2, 3, 999, 400);
+  const Outcome o = run(s, {cut});
+  check_map(o, clean, 1.05);
+  INFO("joins " << o.joins << ", steps out " << o.steps_out << ", samples dropped " << o.dropped);
+  CHECK(o.dropped > 0);
+  CHECK(o.joins >= 1);
+  // Only agent 2, whose samples were lost, was ever dropped: agent 3 was never suspected.
+  CHECK(o.changed == std::set<core::AgentId>{2});
+  CHECK(o.replacements == 0);
+  const Outcome again = run(s, {cut});
+  CHECK(same_bits(o.estimate, again.estimate));
+  CHECK_FALSE(same_bits(o.estimate, clean.estimate));
+}
+
 TEST_CASE("a delayed link only slows the swarm down: the same bits as without it",
           "[sim][faults]") {
   const scenario::Scenario s = paper();

@@ -232,6 +232,7 @@ void to_wire(const protocol::Iterate& m, wire::Iterate& out) {
   out.round(m.round);
   out.degree(m.degree);
   out.neighbours().assign(m.neighbours.begin(), m.neighbours.end());
+  out.without().assign(m.without.begin(), m.without.end());
   out.sensing_range(m.sensing_range);
   const std::size_t n = m.cells.size();
   out.cells().resize(n);
@@ -268,6 +269,15 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
       return "neighbour ids not ascending and unique";
     }
   }
+  // Members left out: at most every other agent, named once each, never the sender.
+  if (w.without().size() >= static_cast<std::size_t>(l.agents)) return "too many left out";
+  for (std::size_t i = 0; i < w.without().size(); ++i) {
+    if (auto bad = check_agent(w.without()[i], l, "agent left out"); !bad.empty()) return bad;
+    if (w.without()[i] == w.agent()) return "the sender leaves itself out";
+    if (i > 0 && w.without()[i] <= w.without()[i - 1]) {
+      return "ids left out not ascending and unique";
+    }
+  }
   if (!(w.sensing_range() > 0.0) || !std::isfinite(w.sensing_range())) {
     return "sensing range not positive";
   }
@@ -302,6 +312,7 @@ std::string from_wire(const wire::Iterate& w, const Limits& l, protocol::Iterate
   out.round = w.round();
   out.degree = w.degree();
   out.neighbours.assign(w.neighbours().begin(), w.neighbours().end());
+  out.without.assign(w.without().begin(), w.without().end());
   out.sensing_range = w.sensing_range();
   out.cells.resize(w.cells().size());
   for (std::size_t i = 0; i < w.cells().size(); ++i) {
@@ -563,6 +574,7 @@ template <>
 std::size_t largest_sample_bytes<wire::Iterate>(const Limits& l) {
   wire::Iterate w;
   w.neighbours().resize(agents_of(l));
+  w.without().resize(agents_of(l));
   for (auto* v : {&w.x(), &w.y(), &w.variance()}) v->resize(cells_of(l));
   w.cells().resize(cells_of(l));
   return wire::Iterate::getCdrSerializedSize(w) + kHeaderBytes;

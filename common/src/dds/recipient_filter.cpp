@@ -53,8 +53,6 @@ class RecipientFilter final : public fdds::IContentFilter {
   std::int32_t recipient_;
 };
 
-// An iterate names its recipients in `neighbours`, after agent, step, round and degree: read
-// that far in the CDR and no further (the cells are most of the sample).
 class NeighbourFilter final : public fdds::IContentFilter {
  public:
   explicit NeighbourFilter(std::int32_t reader) : reader_(reader) {}
@@ -62,24 +60,7 @@ class NeighbourFilter final : public fdds::IContentFilter {
   bool evaluate(const SerializedPayload& payload, const FilterSampleInfo& /*info*/,
                 const GUID_t& /*reader*/) const override {
     g_evaluations.fetch_add(1, std::memory_order_relaxed);
-    try {
-      eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload.data), payload.length);
-      eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
-                                 eprosima::fastcdr::Cdr::DDS_CDR);
-      cdr.read_encapsulation();
-      std::int32_t agent = 0, round = 0, degree = 0;
-      std::int64_t step = 0;
-      std::uint32_t count = 0;
-      cdr >> agent >> step >> round >> degree >> count;
-      for (std::uint32_t i = 0; i < count; ++i) {  // a short count runs out of payload: throws
-        std::int32_t n = 0;
-        cdr >> n;
-        if (n == reader_) return true;
-      }
-    } catch (const eprosima::fastcdr::exception::Exception&) {
-      // Malformed: nobody's (the receiver would refuse it anyway).
-    }
-    return false;
+    return iterate_names(payload, reader_);
   }
 
   void set_reader(std::int32_t r) { reader_ = r; }
@@ -149,6 +130,33 @@ class RecipientFilterFactory final : public fdds::IContentFilterFactory {
 #pragma GCC diagnostic pop
 
 }  // namespace
+
+// An iterate names its recipients in `neighbours` and `without`, after agent, step, round and
+// degree: read that far in the CDR and no further (the cells are most of the sample).
+bool iterate_names(const eprosima::fastrtps::rtps::SerializedPayload_t& payload,
+                   std::int32_t agent) {
+  try {
+    eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(payload.data), payload.length);
+    eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN,
+                               eprosima::fastcdr::Cdr::DDS_CDR);
+    cdr.read_encapsulation();
+    std::int32_t sender = 0, round = 0, degree = 0;
+    std::int64_t step = 0;
+    cdr >> sender >> step >> round >> degree;
+    for (int list = 0; list < 2; ++list) {  // neighbours, then without
+      std::uint32_t count = 0;
+      cdr >> count;
+      for (std::uint32_t i = 0; i < count; ++i) {  // a short count runs out of payload: throws
+        std::int32_t n = 0;
+        cdr >> n;
+        if (n == agent) return true;
+      }
+    }
+  } catch (const eprosima::fastcdr::exception::Exception&) {
+    // Malformed: nobody's (the receiver would refuse it anyway).
+  }
+  return false;
+}
 
 std::uint64_t filter_evaluations() { return g_evaluations.load(std::memory_order_relaxed); }
 

@@ -15,6 +15,7 @@
 #include <cstdint>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/rtps/common/SerializedPayload.h>
 
 namespace flockmap::dds {
 
@@ -23,13 +24,19 @@ inline constexpr const char* kRecipientFilterClass = "FLOCKMAP_RECIPIENT";
 /// recipient's agent id.
 inline constexpr const char* kRecipientFilterExpression = "recipient = %0";
 /// The same class on the consensus topic: an iterate goes only to the agents it names (its
-/// sender's neighbours of the step). The parameter is the reader's agent id, for the reader's
+/// sender's neighbours of the step, and the members it leaves out). The parameter is the reader's agent id, for the reader's
 /// whole life, so no change of it has to reach the writer while samples flow.
 inline constexpr const char* kNeighbourFilterExpression = "neighbours contains %0";
 
 /// How many times this process's writers evaluated the filter (one per sample and matched
 /// filtering reader): what writer-side filtering costs the sender.
 std::uint64_t filter_evaluations();
+
+/// Whether the serialized iterate `payload` names `agent` (in `neighbours` or `without`): what
+/// the consensus topic's filter decides. Reads no further than the two lists; false for a
+/// payload too short for what it announces.
+bool iterate_names(const eprosima::fastrtps::rtps::SerializedPayload_t& payload,
+                   std::int32_t agent);
 
 /// Registers the filter factory with `participant`. Throws std::runtime_error if it cannot.
 void register_recipient_filter(eprosima::fastdds::dds::DomainParticipant* participant);

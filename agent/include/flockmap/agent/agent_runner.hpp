@@ -95,6 +95,7 @@ class AgentRunner {
   bool advance();
   bool advance_join();
   void start_sensing_or_control();
+  void publish_iterate(core::Step t, int round);  ///< our iterate, naming left_out_
   void enter_command_phase();
   void publish_pose();
   bool dropped_by_others();
@@ -117,6 +118,9 @@ class AgentRunner {
   bool announced_ = false;
   protocol::Roster roster_;
   std::vector<core::AgentId> excluded_;  ///< sorted: neighbours left out of this step's rounds
+  /// Sorted: the members this step's iterates say we leave out (Iterate::without): those we
+  /// went on without at the pose barrier, suspecting them, and neighbours left out since.
+  std::vector<core::AgentId> left_out_;
   std::vector<core::AgentId> waiting_for_;
   core::Step join_at_ = -1;  ///< the step this agent asked to join at (joining)
   core::Step left_step_ = 0;

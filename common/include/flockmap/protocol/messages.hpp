@@ -41,6 +41,12 @@ struct Iterate {
   /// N(t) of the sender, sorted: a receiver uses the iterate only if it is listed (mutual
   /// inclusion keeps the weights symmetric when two agents' views of step t differ).
   std::vector<AgentId> neighbours;
+  /// Sorted: members the sender does not use the iterates of at this step although they may
+  /// count it as a neighbour (it went on without their poses, suspecting them, or left them
+  /// out during the step). The iterate reaches them too, and a receiver listed here leaves
+  /// the sender out as well: over DDS an iterate reaches only the agents it names, so one
+  /// that is not named would wait for it for ever.
+  std::vector<AgentId> without;
   double sensing_range = 1.0;  ///< r_s of the sender (weight design 1 needs it)
   core::ConsensusState cells;
 };

@@ -55,6 +55,9 @@ class Tap {
 /// cut or delayed for a number of passes, in both directions at once. Such an endpoint must
 /// be watch()ed before anything is published: it then reads its own copy of every sample, so
 /// that what one endpoint has received can differ from what another has.
+/// - A link cut one way (cut_one_way) holds and drops only what one end sends; only the
+///   other end suspects it, and the one that still hears its peer does not: an asymmetric
+///   radio link, or a reader matched late with one writer.
 /// - A delayed link holds every sample `hold` passes and then delivers it, in order. Latency
 ///   is not silence: no one suspects anyone over it.
 /// - A cut link holds what is sent over it, as a reliable writer keeps what its reader has not
@@ -110,6 +113,9 @@ class InMemoryHub {
   void watch(int e);
   /// Cuts the link between watched endpoints x and y for `passes` passes from now.
   void cut(int x, int y, long passes);
+  /// Cuts only what watched endpoint `from` sends to watched endpoint `to`, for `passes`
+  /// passes from now: after detect_passes() passes `to` suspects `from`, not the other way.
+  void cut_one_way(int from, int to, long passes);
   /// Holds every sample between watched endpoints x and y `hold` passes, for `passes` passes
   /// from now (what is held then is still delivered, in order).
   void delay(int x, int y, int hold, long passes);
@@ -156,6 +162,7 @@ class InMemoryHub {
   struct Link {
     long cut_since = -1;  ///< pass the cut began (-1: not cut)
     long cut_until = -1;
+    int cut_from = -1;  ///< a one-way cut: the end whose samples it stops (-1: both ends')
     long delay_until = -1;  ///< pass the delay ends (-1: not delayed)
     int hold = 0;
     std::deque<Held> held;
@@ -225,7 +232,8 @@ class InMemoryHub {
   template <class Msg>
   void send(int from, int to, protocol::Mailbox& box, const Msg& m) {
     Link* l = from == to ? nullptr : link(from, to);
-    if (l == nullptr || (l->cut_since < 0 && l->delay_until < 0 && l->held.empty())) {
+    if (l == nullptr || (l->cut_since < 0 && l->delay_until < 0 && l->held.empty()) ||
+        (l->cut_since >= 0 && l->cut_from >= 0 && l->cut_from != from)) {
       put(box, m);
     } else if (l->cut_since >= 0 && link_suspected(*l)) {
       drop(from, to, m.step);

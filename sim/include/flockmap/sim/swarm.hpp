@@ -27,6 +27,9 @@ struct Fault {
                 ///< the swarm reaches `step`, asking to join
     cut,        ///< the link between the agent and `peer` carries nothing from the agent's `step`
                 ///< on for `passes` passes (InMemoryHub::cut: the two suspect each other)
+    cut_one_way,  ///< what the agent sends `peer` is lost from the agent's `step` on for
+                  ///< `passes` passes; what `peer` sends arrives (InMemoryHub::cut_one_way:
+                  ///< only `peer` suspects the agent)
     delay,      ///< the link between the agent and `peer` holds every sample `hold` passes, from
                 ///< the agent's `step` on for `passes` passes (InMemoryHub::delay)
     partition,  ///< from the swarm's `step` on for `passes` passes the agents in `group` hear
@@ -40,7 +43,7 @@ struct Fault {
   core::AgentId agent = 0;
   core::Step step = 0;
   int passes = 0;
-  core::AgentId peer = -1;           ///< cut, delay: the link's other end
+  core::AgentId peer = -1;           ///< cut, cut_one_way, delay: the link's other end
   int hold = 0;                      ///< delay: passes a sample is held
   std::vector<core::AgentId> group;  ///< partition: one side
   /// join: where the agent starts (default: agent::start_position). A robot put down next
