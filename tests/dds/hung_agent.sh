@@ -6,9 +6,11 @@ source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3
 short_scenario "$src" 1500 "$work/s.yaml" || exit 1
 
-# A lease far longer than the timeout, so that only the timeout can notice the hang.
+# A lease far longer than the timeout, so that only the timeout can notice the hang. The
+# timeout is 15 s: with 5 s a whole-suite run on 2 cores (after container_compose) dropped
+# healthy agents too, a cascade that took the leader, which is not what this test is about.
 "$bin/flockmap" run --scenario "$work/s.yaml" --out "$work/run" --domain "$domain" \
-  --lease 120 --timeout 5 >"$work/run.out" 2>&1 &
+  --lease 120 --timeout 15 >"$work/run.out" 2>&1 &
 run=$!
 cleanup_pids+=($run)
 wait_for_steps "$work/run" 400
