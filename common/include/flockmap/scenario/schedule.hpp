@@ -21,10 +21,14 @@ inline protocol::Schedule make_schedule(const Scenario& s) {
   return out;
 }
 
-/// Who receives whose poses (protocol/locality.hpp), from the same scenario.
+/// Who receives whose poses (protocol/locality.hpp), from the same scenario: tiles only for
+/// a swarm too large to fit in every agent's ring (LocalityPlan::whole_flock_in_reach).
 inline protocol::LocalityPlan make_locality(const Scenario& s) {
-  return protocol::LocalityPlan::for_swarm(s.agents.comm_range, s.agents.max_speed * s.dt,
-                                           make_schedule(s).beacon_every);
+  const protocol::Schedule schedule = make_schedule(s);
+  const protocol::LocalityPlan plan = protocol::LocalityPlan::for_swarm(
+      s.agents.comm_range, s.agents.max_speed * s.dt, schedule.beacon_every);
+  return plan.whole_flock_in_reach(schedule.capacity, s.flocking.d) ? protocol::LocalityPlan{}
+                                                                    : plan;
 }
 
 }  // namespace flockmap::scenario
