@@ -122,36 +122,10 @@ TEST_CASE("a reader is matched with every writer within reach - 2 hysteresis",
   CHECK(protocol::LocalityPlan::for_swarm(1.2, 0.25, 10).enabled());
 }
 
-TEST_CASE("tiles only for a flock wider than an agent's ring", "[sim][locality]") {
-  // The paper's plan: r = 1.2, d = 1.8 x 0.02, beacons every 10 steps: reach 2.66, tiles of
-  // 0.6. A hexagonal patch of N agents at lattice distance 1 is 2.78 wide at 7 and 4.70 at
-  // 20; with the tiles' edge the ring reaches 3.51.
-  const protocol::LocalityPlan plan = protocol::LocalityPlan::for_swarm(1.2, 1.8 * 0.02, 10);
-  CHECK(plan.whole_flock_in_reach(7, 1.0));
-  CHECK(plan.whole_flock_in_reach(11, 1.0));
-  CHECK_FALSE(plan.whole_flock_in_reach(12, 1.0));
-  CHECK_FALSE(plan.whole_flock_in_reach(20, 1.0));
-  CHECK_FALSE(plan.whole_flock_in_reach(7, 2.0));  // a sparser lattice
-  CHECK_FALSE(protocol::LocalityPlan{}.whole_flock_in_reach(7, 1.0));
-  scenario::Scenario s = scenario::builtin_paper_scenario();
-  CHECK_FALSE(scenario::make_locality(s).enabled());
-  s.agents.count = 20;
-  CHECK(scenario::make_locality(s).enabled());
-  s.agents.count = 7;
-  s.agents.capacity = 20;  // room for joiners: the flock can grow that large
-  CHECK(scenario::make_locality(s).enabled());
-}
-
 TEST_CASE("the paper scenario with neighbour-only poses: every neighbour read, the same bits",
           "[sim][locality]") {
   const scenario::Scenario s = scenario::builtin_paper_scenario();
-  // The scenario's plan has no tiles for 7 agents (the whole flock is within every ring:
-  // LocalityPlan::whole_flock_in_reach); the tiles are checked here all the same.
-  REQUIRE_FALSE(scenario::make_locality(s).enabled());
-  const protocol::LocalityPlan tiles = protocol::LocalityPlan::for_swarm(
-      s.agents.comm_range, s.agents.max_speed * s.dt, scenario::make_schedule(s).beacon_every);
-  REQUIRE(tiles.enabled());
-  const Run local = run(s, true, -1.0, &tiles);
+  const Run local = run(s, true);
   const Run all = run(s, false);
   WARN("paper: " << per_agent_step(local.counts.pose_deliveries, local)
                  << " poses delivered per agent-step (every pose to everyone: "

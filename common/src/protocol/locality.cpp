@@ -24,12 +24,6 @@ LocalityPlan LocalityPlan::for_swarm(double r, double d, int beacon_every) {
   return plan;
 }
 
-bool LocalityPlan::whole_flock_in_reach(int agents, double spacing) const {
-  if (!enabled() || agents < 1 || !(spacing > 0.0)) return false;
-  const double diameter = 2.0 * spacing * std::sqrt(agents * std::sqrt(3.0) / (2.0 * M_PI));
-  return diameter <= reach + tile * std::sqrt(2.0);
-}
-
 Tile tile_of(const LocalityPlan& plan, core::Vec2 q) {
   return {static_cast<std::int32_t>(std::floor(q.x() / plan.tile)),
           static_cast<std::int32_t>(std::floor(q.y() / plan.tile))};

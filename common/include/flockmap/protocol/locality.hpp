@@ -49,16 +49,6 @@ struct LocalityPlan {
   /// kMaxRingTiles tiles (d large against r: a speed of 15 with the paper's r and dt).
   static LocalityPlan for_swarm(double r, double d, int beacon_every);
   static constexpr double kMaxRingTiles = 1024;
-
-  /// Whether a flock of `agents` at lattice distance `spacing` fits within every agent's ring:
-  /// its diameter as a hexagonal patch (a disc of agents * sqrt(3)/2 spacing^2), at most the
-  /// reach plus a tile's diagonal (the tiles that meet the disc stick out that far). Then
-  /// every agent reads every other's tile anyway, and the tiles only cost their moves: on the
-  /// paper scenario (7 agents, diameter 2.8, reach 2.7 + 0.8) 6 poses of 6 delivered per
-  /// agent-step with 1,353 tile changes, measured over DDS as 6 % more CPU per round, and
-  /// 20 to 25 % more with --secure (every move is announced, and under DDS Security each
-  /// announcement is checked and its matches keyed again).
-  bool whole_flock_in_reach(int agents, double spacing) const;
 };
 
 /// Whether an agent's pose of `step` goes to everyone: at a beacon step, at its first pose

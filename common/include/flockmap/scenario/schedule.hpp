@@ -21,14 +21,10 @@ inline protocol::Schedule make_schedule(const Scenario& s) {
   return out;
 }
 
-/// Who receives whose poses (protocol/locality.hpp), from the same scenario: tiles only for
-/// a swarm too large to fit in every agent's ring (LocalityPlan::whole_flock_in_reach).
+/// Who receives whose poses (protocol/locality.hpp), from the same scenario.
 inline protocol::LocalityPlan make_locality(const Scenario& s) {
-  const protocol::Schedule schedule = make_schedule(s);
-  const protocol::LocalityPlan plan = protocol::LocalityPlan::for_swarm(
-      s.agents.comm_range, s.agents.max_speed * s.dt, schedule.beacon_every);
-  return plan.whole_flock_in_reach(schedule.capacity, s.flocking.d) ? protocol::LocalityPlan{}
-                                                                    : plan;
+  return protocol::LocalityPlan::for_swarm(s.agents.comm_range, s.agents.max_speed * s.dt,
+                                           make_schedule(s).beacon_every);
 }
 
 }  // namespace flockmap::scenario
