@@ -312,9 +312,8 @@ bool AgentRunner::advance() {
             excluded_.insert(std::upper_bound(excluded_.begin(), excluded_.end(), n), n);
             // It may still be there and use ours: from our next iterate on it leaves us out
             // too (the round it may already have used stays one-sided).
-            if (!contains(left_out_, n)) {
-              left_out_.insert(std::upper_bound(left_out_.begin(), left_out_.end(), n), n);
-            }
+            // (Not in it yet: it sent us its pose of the step, and is excluded only once.)
+            left_out_.insert(std::upper_bound(left_out_.begin(), left_out_.end(), n), n);
             continue;
           }
           waiting_for_.push_back(n);

@@ -24,8 +24,9 @@ inline constexpr const char* kRecipientFilterClass = "FLOCKMAP_RECIPIENT";
 /// recipient's agent id.
 inline constexpr const char* kRecipientFilterExpression = "recipient = %0";
 /// The same class on the consensus topic: an iterate goes only to the agents it names (its
-/// sender's neighbours of the step, and the members it leaves out). The parameter is the reader's agent id, for the reader's
-/// whole life, so no change of it has to reach the writer while samples flow.
+/// sender's neighbours of the step, and the members it leaves out). The parameter is the
+/// reader's agent id, for the reader's whole life, so no change of it has to reach the writer
+/// while samples flow.
 inline constexpr const char* kNeighbourFilterExpression = "neighbours contains %0";
 
 /// How many times this process's writers evaluated the filter (one per sample and matched
