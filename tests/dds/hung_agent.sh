@@ -17,6 +17,7 @@ wait_for_steps "$work/run" 400
 victim=$(first_uninformed "$work/run")
 pid=$(agent_pid "$work/run" "$victim")
 check "agent $victim is running (pid $pid)" test -n "$pid"
+stopped_at=$(date +%H:%M:%S.%N)
 kill -STOP "$pid"
 await_run $run 120
 rc=$?
@@ -34,4 +35,17 @@ for f in "$work"/run/logs/agent-*.stats.json; do
 done
 check "the agents dropped it by the peer timeout ($timeouts timeouts)" test "$timeouts" -ge 1
 check "nothing else was lost" test "$(json "$m" "m['drops']")" = 1
+# Dropped by its neighbours at their first timeout, as its process stopped (its consensus
+# writer's liveliness ran out): within two timeouts of the stop, not after the four that the
+# agents waited before they could tell a stopped process from one that waits on it.
+first_drop=$(grep -h "timed out waiting for agent $victim\b" "$work"/run/logs/agent-*.log |
+  cut -d' ' -f1 | sort | head -1)
+took=$(python3 -c '
+import sys
+def s(t):
+    h, m, x = t.split(":")
+    return int(h) * 3600 + int(m) * 60 + float(x)
+print(round((s(sys.argv[2]) - s(sys.argv[1])) % 86400, 1))' "$stopped_at" "${first_drop:-$stopped_at}")
+check "its neighbours dropped it ${took} s after it stopped (at most 35 s)" \
+  python3 -c "import sys; sys.exit(not ('$first_drop' and 0 < $took <= 35))"
 finish

@@ -69,6 +69,10 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat
   // A lost fragment must not stall a lock-step round for the default 3 s (DdsOptions).
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(heartbeat_seconds);
   q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  if (plan.asserted) {
+    q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kRunningLease);
+  }
   q.writer_resource_limits().reader_filters_allocation =
       eprosima::fastrtps::ResourceLimitedContainerConfig(0, static_cast<std::size_t>(agents) + 8,
                                                          1);
@@ -105,6 +109,10 @@ fdds::DataReaderQos reader_qos(const QosPlan& plan, std::size_t largest) {
                                            ? frtps::PREALLOCATED_MEMORY_MODE
                                            : frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.reliable_reader_qos().times.heartbeatResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  if (plan.asserted) {
+    q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kRunningLease);
+  }
   return q;
 }
 
@@ -309,8 +317,7 @@ void DdsBus::Impl::renew_endpoints() {
   for (auto& r : readers_) {
     fdds::Subscriber* subscriber = const_cast<fdds::Subscriber*>(r.reader->get_subscriber());
     subscriber->delete_datareader(r.reader);
-    r.reader = subscriber->create_datareader(r.description, r.qos, r.listener,
-                                              fdds::StatusMask::data_available());
+    r.reader = subscriber->create_datareader(r.description, r.qos, r.listener, r.mask);
     if (r.reader == nullptr) throw std::runtime_error("could not create a DDS reader again");
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(3);
@@ -342,6 +349,18 @@ void DdsBus::Impl::writer_discovered(const frtps::WriterDiscoveryInfo& info) {
     return;
   }
   writer_identity_[guid] = detail::sender_of_partitions(info.info.m_qos.m_partition.names());
+}
+
+void DdsBus::Impl::liveliness_changed(const frtps::GUID_t& writer, int alive_change,
+                                      int not_alive_change) {
+  const Sender sender = secure_ ? writer_identity(writer) : sender_of(writer.guidPrefix);
+  if (sender.agent < 0) return;  // no agent's (a tool's, an impostor's)
+  std::ostringstream key;
+  key << writer;
+  spdlog::debug("the liveliness of {}'s writer {} changed by {:+d} alive, {:+d} not alive",
+                sender.name, key.str(), alive_change, not_alive_change);
+  bus_.peers_.liveliness_changed(sender.agent, key.str(), alive_change, not_alive_change,
+                                 std::chrono::steady_clock::now());
 }
 
 void DdsBus::Impl::on_authentication(const frtps::GuidPrefix_t& prefix, bool ok) {

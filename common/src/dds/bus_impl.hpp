@@ -134,6 +134,23 @@ class DdsBus::Impl {
    public:
     Reader(Impl& impl, std::string topic, Convert<Wire> convert)
         : impl_(impl), topic_(std::move(topic)), convert_(std::move(convert)) {}
+    // Only a reader of a topic whose liveliness is asserted (QosPlan::asserted) listens for
+    // it: whether its writers' processes still run (PeerTracker::running).
+    void on_liveliness_changed(fdds::DataReader* /*reader*/,
+                               const eprosima::fastrtps::LivelinessChangedStatus& status) override {
+      try {
+        const frtps::GUID_t writer = frtps::iHandle2GUID(status.last_publication_handle);
+        impl_.bus_.enqueue([&impl = impl_, writer, alive = status.alive_count_change,
+                            not_alive = status.not_alive_count_change] {
+          impl.liveliness_changed(writer, alive, not_alive);
+        },
+                           -1);
+      } catch (const std::exception& e) {
+        impl_.listener_failed(topic_, e.what());
+      } catch (...) {
+        impl_.listener_failed(topic_, "an unknown exception");
+      }
+    }
     void on_data_available(fdds::DataReader* reader) override {
       // No exception leaves a DDS callback (it would end the process, on a thread that is not
       // ours): one is reported as a sample refused, and the next sample is taken as usual.
@@ -290,6 +307,9 @@ class DdsBus::Impl {
     return it == writer_identity_.end() ? Sender{} : it->second;
   }
 
+  // On the owner's thread: the liveliness of a remote writer changed (Reader's deltas).
+  void liveliness_changed(const frtps::GUID_t& writer, int alive_change, int not_alive_change);
+
   // On the owner's thread, under --secure: the handshake with participant `prefix` ended.
   void on_authentication(const frtps::GuidPrefix_t& prefix, bool ok);
 
@@ -338,6 +358,7 @@ class DdsBus::Impl {
   struct ReaderEntry {
     fdds::TopicDescription* description;
     fdds::DataReaderQos qos;
+    fdds::StatusMask mask;
     fdds::DataReaderListener* listener;
     fdds::DataReader* reader;
   };
@@ -374,10 +395,11 @@ void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescript
   if (subscriber == nullptr) subscriber = subscriber_;
   const QosPlan plan = qos_plan(topic_name, bus_.limits_);
   const fdds::DataReaderQos qos = reader_qos(plan, largest_sample_bytes<Wire>(bus_.limits_));
-  fdds::DataReader* r = subscriber->create_datareader(description, qos, listener.get(),
-                                                       fdds::StatusMask::data_available());
+  fdds::StatusMask mask = fdds::StatusMask::data_available();
+  if (plan.asserted) mask << fdds::StatusMask::liveliness_changed();
+  fdds::DataReader* r = subscriber->create_datareader(description, qos, listener.get(), mask);
   if (r == nullptr) throw std::runtime_error("could not create the DDS reader of " + topic_name);
-  readers_.push_back({description, qos, listener.get(), r});
+  readers_.push_back({description, qos, mask, listener.get(), r});
   listeners_.push_back(std::move(listener));
 }
 

@@ -428,6 +428,14 @@ std::vector<core::AgentId> DdsBus::laggards(const std::vector<core::AgentId>& am
   return peers_.laggards(among);
 }
 
+void DdsBus::keep_running() {
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_asserted_ < std::chrono::duration<double>(kRunningAssertEvery)) return;
+  last_asserted_ = now;
+  const auto it = impl_->writers_.find(kConsensusTopic);
+  if (it != impl_->writers_.end()) it->second->assert_liveliness();
+}
+
 void DdsBus::declare_lost(core::AgentId a, const std::string& reason) {
   if (peers_.suspect(a, reason)) ++events_;
 }

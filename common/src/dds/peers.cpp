@@ -94,4 +94,30 @@ std::vector<core::AgentId> PeerTracker::laggards(const std::vector<core::AgentId
   return out;
 }
 
+void PeerTracker::liveliness_changed(core::AgentId a, const std::string& writer,
+                                     int alive_change, int not_alive_change,
+                                     std::chrono::steady_clock::time_point now) {
+  auto& writers = liveliness_[a];
+  if (alive_change > 0) {
+    writers[writer] = Liveliness{true, {}};
+  } else if (alive_change < 0 && not_alive_change > 0) {
+    writers[writer] = Liveliness{false, now};
+  } else if (alive_change < 0 || not_alive_change < 0) {
+    writers.erase(writer);
+  }
+  if (writers.empty()) liveliness_.erase(a);
+}
+
+PeerTracker::Running PeerTracker::running(core::AgentId a,
+                                          std::chrono::steady_clock::time_point now) const {
+  const auto it = liveliness_.find(a);
+  if (it == liveliness_.end()) return Running::unknown;
+  bool stopped = true;
+  for (const auto& [writer, l] : it->second) {
+    if (l.alive) return Running::yes;
+    stopped = stopped && now - l.lost_at >= kStoppedAfter;
+  }
+  return stopped ? Running::stopped : Running::unknown;
+}
+
 }  // namespace flockmap::dds

@@ -117,6 +117,16 @@ class DdsBus final : public protocol::Bus {
     return peers_.behind_elsewhere(among);
   }
 
+  /// Whether agent `a`'s process still runs, as its consensus writer's liveliness says
+  /// (PeerTracker::running): an agent we wait for that runs is waiting itself, one that
+  /// stopped is the one to drop.
+  PeerTracker::Running running(core::AgentId a) const {
+    return peers_.running(a, std::chrono::steady_clock::now());
+  }
+  /// Asserts, at most every kRunningAssertEvery, that this process runs (the consensus
+  /// writer's liveliness): called by its loop whether it progresses or waits.
+  void keep_running();
+
   /// Suspects agent `a` (a timeout decided it) until it is heard from again.
   void declare_lost(core::AgentId a, const std::string& reason);
   /// Every loss so far with the reason, in the order noticed (an agent that answered again and
@@ -216,6 +226,7 @@ class DdsBus final : public protocol::Bus {
   protocol::Mailbox mailbox_;
   protocol::PoseRing ring_{limits_.locality};  ///< this agent's tiles (Limits::locality)
   core::Step last_pose_step_ = -2;
+  std::chrono::steady_clock::time_point last_asserted_{};  ///< keep_running()
   bool renew_ = false;
   std::optional<std::pair<std::string, std::uint32_t>> leader_config_;
   /// What publish_config announced: announced again by a participant made anew (reopen).

@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "flockmap/dds/dds_bus.hpp"
+#include "flockmap/dds/topics.hpp"
 #include "flockmap/scenario/scenario.hpp"
 
 namespace flockmap::dds {
@@ -176,12 +177,14 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
   int silent_periods = 0;
   int give_up_waits = 0;  // timeouts the monitor waited for the swarm to agree on a loss
   int behind_waits = 0;   // timeouts waited because someone we do not wait for is further behind
+  int running_waits = 0;  // timeouts waited because those we wait for still run
   while (true) {
     bool progressed = false;
     bool done = false;
     std::uint64_t seen_events = 0;
     {
       bus.receive();
+      bus.keep_running();
       seen_events = bus.events();
       if (stop) return LoopResult::interrupted;
       if (o.report != nullptr && o.report->exchange(false) && o.describe) {
@@ -249,13 +252,44 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
             }
             o.give_up(suspects);
           }
+          // Their processes say whether they run (their consensus writers' liveliness): one
+          // that stopped (hung, paused, cut off) is dropped now; while the others run they
+          // are waiting themselves, on someone whose neighbours will drop it (measured: with
+          // only the rules below, every agent of a 7-agent swarm waited four timeouts for a
+          // hung one, and one that waited on its neighbour came within 10 ms of dropping that
+          // healthy neighbour). A process that runs yet never sends what we wait for gets
+          // three timeouts, then the rules below.
+          std::vector<core::AgentId> stopped, running;
+          for (core::AgentId a : waiting) {
+            const auto r = bus.running(a);
+            if (r == PeerTracker::Running::stopped) stopped.push_back(a);
+            if (r == PeerTracker::Running::yes) running.push_back(a);
+          }
           const auto lag = bus.laggards(waiting);
           const int patience = lag.size() == waiting.size() ? 3 : 1;
           // Local waiting: the one that stopped may be one we do not wait for, further behind
           // than those we do, which wait on it (measured: a hung agent's neighbours' neighbours
           // dropped its neighbours, 2 agents falsely in CI). Those that wait on it decide.
           const core::AgentId elsewhere = bus.behind_elsewhere(lag);
-          if (elsewhere >= 0 && behind_waits < 3) {
+          if (!stopped.empty()) {
+            behind_waits = 0;
+            ambiguous = 0;
+            running_waits = 0;
+            for (core::AgentId a : stopped) {
+              ++stats.timeouts;
+              spdlog::warn("step {}: timed out waiting for agent {}, whose process stopped "
+                           "(no liveliness for {} s)",
+                           runner.step(), a, kRunningLease);
+              bus.declare_lost(a, "sent nothing we waited for in " +
+                                      std::to_string(static_cast<int>(o.peer_timeout_seconds)) +
+                                      " s, and its process stopped");
+            }
+          } else if (!running.empty() && running_waits < 3) {
+            ++running_waits;
+            spdlog::warn("step {}: the agents we wait for ({}) went quiet, but {} still run: they "
+                         "are waiting too; waiting on ({} of 3)",
+                         runner.step(), joined(waiting), joined(running), running_waits);
+          } else if (elsewhere >= 0 && behind_waits < 3) {
             ++behind_waits;
             const std::string ids = joined(waiting);
             spdlog::warn("step {}: the agents we wait for ({}) went quiet, and agent {} is further "
@@ -269,6 +303,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           } else {
             behind_waits = 0;
             ambiguous = 0;
+            running_waits = 0;
             for (core::AgentId a : lag) {
               ++stats.timeouts;
               spdlog::warn("step {}: timed out waiting for agent {}", runner.step(), a);
@@ -298,6 +333,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
       ambiguous = 0;
       give_up_waits = 0;
       behind_waits = 0;
+      running_waits = 0;
       continue;
     }
     bus.wait(tick, seen_events);  // returns at once if something came since the poll

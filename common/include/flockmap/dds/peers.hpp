@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <set>
 #include <string>
@@ -47,6 +48,25 @@ class PeerTracker {
   /// An agent not in `among` (nor this one) whose participant is alive, suspected or not,
   /// that is further behind than every agent of `among`, or -1 (see DdsBus::behind_elsewhere).
   core::AgentId behind_elsewhere(const std::vector<core::AgentId>& among) const;
+  /// Whether agent `a`'s process still runs, as its writers' DDS liveliness says (the
+  /// consensus writer's: asserted by its loop about every second, kept while it waits too;
+  /// see kRunningLease): `yes` if one of its writers is alive, `stopped` if every writer of
+  /// it that this process has matched lost its liveliness at least kStoppedAfter ago (it is
+  /// hung, paused, or cut off from us), `unknown` otherwise (none matched, or none asserted
+  /// since it was matched: a writer that just came into our tiles).
+  enum class Running { unknown, yes, stopped };
+  Running running(core::AgentId a, std::chrono::steady_clock::time_point now) const;
+  /// The liveliness of `writer` (any key unique to it), one of agent `a`'s, changed as DDS
+  /// reports it: `alive_change` and `not_alive_change` are the status's deltas for that writer
+  /// (+1/0 asserted for the first time, +1/-1 asserted again, -1/+1 lost, -1/0 or 0/-1 no
+  /// longer matched).
+  void liveliness_changed(core::AgentId a, const std::string& writer, int alive_change,
+                          int not_alive_change, std::chrono::steady_clock::time_point now);
+  /// How long every writer of an agent must have been without liveliness before it counts
+  /// as stopped: a starved reader's timer may fire before it takes in an assertion waiting
+  /// in its socket, and take it in a moment later.
+  static constexpr std::chrono::milliseconds kStoppedAfter{1000};
+
   /// Every suspicion so far with its reason, in order (one that ended and came again is
   /// listed twice).
   const std::vector<std::pair<core::AgentId, std::string>>& losses() const { return losses_; }
@@ -65,6 +85,11 @@ class PeerTracker {
   std::map<core::AgentId, core::Step> last_pose_step_;
   std::map<core::AgentId, std::pair<core::Step, int>> progress_;
   std::vector<std::pair<core::AgentId, std::string>> losses_;
+  struct Liveliness {
+    bool alive = false;
+    std::chrono::steady_clock::time_point lost_at{};  ///< when it was lost (if not alive)
+  };
+  std::map<core::AgentId, std::map<std::string, Liveliness>> liveliness_;
 
   std::pair<core::Step, int> progress_of(core::AgentId a) const;  ///< (-1, -2): never heard
 };

@@ -43,7 +43,18 @@ struct QosPlan {
   int writer_instances = 1;  ///< instances one writer writes
   int reader_instances = 1;  ///< instances one reader may hold
   bool transient_local = true;
+  /// Liveliness MANUAL_BY_TOPIC with kRunningLease, writer and reader: the writer's process
+  /// asserts it while it runs (DdsBus::keep_running), so a reader tells a process that stopped
+  /// from one that waits (PeerTracker::running).
+  bool asserted = false;
 };
+
+/// The consensus writer's liveliness lease (QosPlan::asserted), the same in every process (a
+/// reader matches only a writer whose lease is no longer than its own), and how often a
+/// running process asserts it: a process that stopped is seen so within 5 s, one that runs
+/// but was not scheduled for 4 s is not.
+inline constexpr double kRunningLease = 5.0;
+inline constexpr double kRunningAssertEvery = 1.0;
 
 /// Sized from the swarm: keyed topics hold one instance per agent (the default limit of 10
 /// instances would silently drop agents beyond 10), deep enough for the lock-step lag (a
@@ -61,6 +72,7 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
     p.depth = 8;
   } else if (topic == kConsensusTopic) {
     p.depth = 2 * l.rounds + 8;
+    p.asserted = true;
   } else if (topic == kLeaderTopic) {
     // A burst of lookahead commands per recipient must fit (KEEP_LAST would replace one not
     // yet acknowledged).
