@@ -93,6 +93,9 @@ flockmap_add_dds_test(dds_many_hosts_lossy many_hosts.sh 52 lossy)
 set_property(TEST dds_many_hosts_server dds_many_hosts_lossy APPEND PROPERTY LABELS multihost)
 flockmap_add_dds_test(dds_hung_agent hung_agent.sh 16)
 flockmap_add_dds_test(dds_pause_rejoin pause_rejoin.sh 17)
+# An agent made deaf by a firewall rule on its UDP ports makes its participant anew when every
+# peer's lease runs out at once, and rejoins (docs/MEMBERSHIP.md, "A paused process").
+flockmap_add_dds_test(dds_deaf_agent deaf_agent.sh 28)
 # A pause shorter than the lease (4 s, lease 6 s): nothing changes, the map is sim's, the agent
 # keeps its participant (docs/MEMBERSHIP.md, "A paused process").
 flockmap_add_dds_test(dds_short_pause short_pause.sh 27)

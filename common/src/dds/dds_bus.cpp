@@ -292,7 +292,7 @@ void DdsBus::watch_pauses() {
   }
 }
 
-void DdsBus::reopen(double paused_seconds) {
+void DdsBus::reopen(const std::string& why) {
   // A participant that was not scheduled for longer than its lease cannot be heard again as
   // it is (measured with tests/dds/pause_rejoin.sh, 7 agents, paused 8 s, lease 3 s):
   // - Fast DDS 2.9 does not authenticate again a participant it still holds as authenticated:
@@ -307,15 +307,24 @@ void DdsBus::reopen(double paused_seconds) {
   // A new participant is a stranger to everyone, with ports of its own; the runner learns what
   // it missed from the others' samples as any process that comes back does (AgentRunner:
   // leave, and join again).
-  spdlog::warn("this process was not scheduled for {:.1f} s, longer than its lease ({:.1f} s): "
-               "its peers dropped it and would not hear it again as it is (DDS Security "
-               "handshakes, shared-memory ports); making its participant anew",
-               paused_seconds, lease_seconds_);
-  impl_->close();  // no DDS thread enqueues after this
-  take_inbox();    // what they had enqueued still refers to the old participant's objects
+  // The same when every peer's lease ran out at once while this process ran: it went deaf
+  // (a port its peers no longer write to, a firewall; on_participant_left), and its new
+  // participant listens on new ports.
+  spdlog::warn("{}; making its participant anew", why);
+  // The new participant first, while the old one still holds its ports and shared-memory
+  // segments: the new one takes others (made after the old one was gone, it took the same
+  // UDP ports again, and an agent deaf on those stayed deaf: dds_deaf_agent). Peers hold the
+  // name for the old one until it goes, then for the new one (NameBinding).
+  std::unique_ptr<Impl> old = std::move(impl_);
   const bool had_map = std::exchange(map_read_, false);
-  impl_.reset();
   open();
+  old->close();  // no DDS thread enqueues for it after this
+  take_inbox();  // what its threads had enqueued refers to its objects: taken while they live
+  old.reset();
+  // What made this one anew covers both: a pause the watch saw meanwhile, and the old
+  // participant's leases running out (taken in just now) that a pause leaves behind.
+  dropping_.clear();  // leases of the old participant's peers: they answer the new one
+  paused_for_.store(0.0, std::memory_order_release);
   if (had_map && !map_read_) add_map_reader();
   if (ring_.placed()) {
     const protocol::Tile tile = ring_.writer_tile();
@@ -324,6 +333,13 @@ void DdsBus::reopen(double paused_seconds) {
   // The scenario announcement (transient-local) went with the old participant's writer: a
   // process that comes later (a restarted monitor) checks its scenario against the leader's.
   if (config_yaml_) publish_config(*config_yaml_);
+  // And all this agent wrote in its last two steps: the old participant's writers took
+  // their histories with them, and a peer may still wait for one of those samples (one that
+  // a deaf agent wrote after a tile move its peers' readers had not matched yet: they waited
+  // for its last iterate of step 360 while the agent, made anew, waited for them at 361), or
+  // the monitor still lack one (with poses and iterates alone, its map differed from sim's
+  // from that step on). A process that had it takes it as a repeat.
+  for (const auto& [step, send] : resend_) outbox_.push_back(send);
   ++reopens_;
   ++events_;
 }
@@ -366,11 +382,51 @@ void DdsBus::note_rejected(const std::string& topic, const std::string& why) {
 }
 
 void DdsBus::on_participant(const std::string& name, bool /*alive*/) {
+  dropping_.erase(name);  // it came back within the grace: no loss
   peers_.participant_seen(name, agent_of(name));
 }
 
 void DdsBus::on_participant_left(const std::string& name, bool dropped) {
-  peers_.participant_left(name, agent_of(name), dropped);
+  if (role_ != Role::agent || !dropped) {
+    peers_.participant_left(name, agent_of(name), dropped);
+    return;
+  }
+  // An agent takes a lease that ran out for a loss only after kDropGrace, in which it may
+  // find that every other participant's ran out with it: then it is most likely deaf itself,
+  // not they dead (measured: an agent whose ports a firewall cut off saw all six peers'
+  // leases run out within 3 ms, went on alone to the last step, and never rejoined; a
+  // shared-memory port its peers made anew does the same). Taken one at a time, the first
+  // two had made it propose their leave, which its peers adopted (two healthy agents dropped).
+  dropping_.emplace(name, std::chrono::steady_clock::now());
+}
+
+void DdsBus::settle_drops() {
+  if (dropping_.empty()) return;
+  auto present = [&](const std::string& name) {
+    return peers_.seen(name) && !peers_.gone(name) && dropping_.count(name) == 0;
+  };
+  std::set<core::AgentId> going;
+  for (const auto& [name, since] : dropping_) going.insert(agent_of(name));
+  if (peers_.agents_present_except(going) == 0 && !present(participant_name(Role::leader)) &&
+      !present(participant_name(Role::monitor))) {
+    // A new participant, with new ports, hears them again if anything can, and the agent goes
+    // on (or joins again, as after a pause). A truly cut-off agent hears no one with it either
+    // and loses nothing by it; its next loss of everyone makes it anew again.
+    dropping_.clear();
+    reopen("every other participant's lease ran out at once while this process ran: it hears "
+           "no one, most likely deaf itself");
+    return;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  for (auto it = dropping_.begin(); it != dropping_.end();) {
+    if (now - it->second < kDropGrace) {
+      ++it;
+      continue;
+    }
+    peers_.participant_left(it->first, agent_of(it->first), true);
+    ++events_;
+    it = dropping_.erase(it);
+  }
 }
 
 void DdsBus::await(const std::vector<core::AgentId>& agents) {
@@ -405,9 +461,13 @@ void DdsBus::enqueue(std::function<void()> delivery, core::AgentId agent) {
 
 void DdsBus::receive() {
   if (const double paused = paused_for_.exchange(0.0, std::memory_order_acq_rel); paused > 0) {
-    reopen(paused);
+    reopen(fmt::format("this process was not scheduled for {:.1f} s, longer than its lease "
+                       "({:.1f} s): its peers dropped it and would not hear it again as it is "
+                       "(DDS Security handshakes, shared-memory ports)",
+                       paused, lease_seconds_));
   }
   take_inbox();
+  settle_drops();
 }
 
 void DdsBus::take_inbox() {
@@ -475,6 +535,7 @@ void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
   ++counters_.at(topic).sent;
   if (self_read) mailbox_.put(m);
   outbox_.emplace_back([this, topic, m] { impl_->send(topic, m); });
+  if (role_ == Role::agent) keep_to_resend(m.step, topic, m);
 }
 
 void DdsBus::publish(const protocol::Pose& m) {
@@ -498,19 +559,25 @@ void DdsBus::publish(const protocol::Pose& m) {
   }
   // And, every few steps, the poses since the last track, for the monitor (see PoseTrack).
   // A track holds consecutive steps: an agent that rejoins further on starts a new one.
-  if (!track_.empty() && m.step != track_.back().step + 1) {
-    ++counters_.at(kTrackTopic).sent;
-    outbox_.emplace_back([this, track = std::move(track_)] { impl_->send(kTrackTopic, track); });
-    track_.clear();
-  }
+  if (!track_.empty() && m.step != track_.back().step + 1) send_track();
   track_.push_back(m);
-  if (m.step % std::max(1, limits_.track_every) == 0 || m.step >= limits_.steps - 1) {
-    ++counters_.at(kTrackTopic).sent;
-    outbox_.emplace_back([this, track = std::move(track_)] { impl_->send(kTrackTopic, track); });
-    track_.clear();
-  }
+  if (m.step % std::max(1, limits_.track_every) == 0 || m.step >= limits_.steps - 1) send_track();
 }
 void DdsBus::publish(const protocol::Iterate& m) { post(kConsensusTopic, m, role_ == Role::agent); }
+
+void DdsBus::send_track() {
+  ++counters_.at(kTrackTopic).sent;
+  const core::Step last = track_.back().step;
+  keep_to_resend(last, kTrackTopic, track_);
+  outbox_.emplace_back([this, track = std::move(track_)] { impl_->send(kTrackTopic, track); });
+  track_.clear();
+}
+
+template <class Msg>
+void DdsBus::keep_to_resend(core::Step step, const char* topic, const Msg& m) {
+  while (!resend_.empty() && resend_.front().first < step - 1) resend_.pop_front();
+  resend_.emplace_back(step, [this, topic, m] { impl_->send(topic, m); });
+}
 void DdsBus::publish(const protocol::LeaderCommand& m) { post(kLeaderTopic, m, false); }
 void DdsBus::publish(const protocol::RoleAnnouncement& m) {
   post(kRoleTopic, m, role_ == Role::agent);

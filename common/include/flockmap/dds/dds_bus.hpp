@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -170,7 +171,8 @@ class DdsBus final : public protocol::Bus {
   std::uint64_t filter_evaluations() const;
   /// This agent's tiles (neighbour-only poses: Limits::locality), how often they moved.
   const protocol::PoseRing& tiles() const { return ring_; }
-  /// How many times this process made its participant anew after a pause (reopen()).
+  /// How many times this process made its participant anew, after a pause or when it found
+  /// itself deaf (reopen()).
   std::uint64_t reopens() const { return reopens_; }
   Role role() const { return role_; }
   core::AgentId id() const { return id_; }
@@ -193,13 +195,19 @@ class DdsBus final : public protocol::Bus {
   void on_accepted(core::AgentId sender);
   template <class Msg>
   void post(const char* topic, const Msg& m, bool self_read);
+  /// Keeps what an agent wrote at `step` (all it wrote in its last two steps), to be written
+  /// again by a participant made anew (reopen()).
+  template <class Msg>
+  void keep_to_resend(core::Step step, const char* topic, const Msg& m);
+  /// Sends the poses since the last track (track_) as one track.
+  void send_track();
   void add_map_reader();
   /// Creates the participant and every reader and writer of this role (the constructor;
   /// reopen()).
   void open();
   /// On the owner's thread, once the pause watch saw this process go unscheduled for longer
   /// than its lease: the participant and all in it made anew.
-  void reopen(double paused_seconds);
+  void reopen(const std::string& why);
   /// A thread that notes when the process was not scheduled (SIGSTOP, a frozen machine) for
   /// longer than its lease (paused_for_) and wakes the owner.
   void watch_pauses();
@@ -234,6 +242,7 @@ class DdsBus final : public protocol::Bus {
   std::map<std::string, TopicCounters> counters_;
   std::map<std::string, std::uint64_t> reject_reasons_logged_;
   std::vector<std::function<void()>> outbox_;
+  std::deque<std::pair<core::Step, std::function<void()>>> resend_;  ///< keep_to_resend()
   std::vector<protocol::Pose> track_;  ///< own poses not yet sent in a track
   /// The step of this agent's latest pose (-1: none yet). An iterate names this agent only
   /// once its sender has this agent's pose of the iterate's step: one of a later step is
@@ -246,6 +255,13 @@ class DdsBus final : public protocol::Bus {
   /// The pause watch (watch_pauses): the longest pause it saw that the owner
   /// has not taken yet, in seconds (0: none); stopped by the destructor.
   std::atomic<double> paused_for_{0.0};
+  /// An agent's peers whose lease ran out, not yet taken for lost (on_participant_left): if
+  /// every other participant's runs out within kDropGrace, this one is most likely deaf, not
+  /// they dead, and settle_drops() makes its participant anew instead.
+  std::map<std::string, std::chrono::steady_clock::time_point> dropping_;
+  static constexpr std::chrono::milliseconds kDropGrace{500};
+  /// After each take of the inbox: the leases that ran out, as losses or as deafness.
+  void settle_drops();
   std::mutex pause_mutex_;
   std::condition_variable pause_stop_;
   bool stopping_ = false;

@@ -40,6 +40,13 @@ class PeerTracker {
   bool seen(const std::string& name) const { return seen_.count(name) > 0; }
   bool gone(const std::string& name) const { return gone_.count(name) > 0; }
   int agents_seen() const { return agents_seen_; }
+  /// Agents other than this one and those of `except` whose participant is discovered and
+  /// has not gone.
+  std::size_t agents_present_except(const std::set<core::AgentId>& except) const {
+    std::size_t n = 0;
+    for (core::AgentId a : present_) n += a != self_ && except.count(a) == 0 ? 1 : 0;
+    return n;
+  }
   /// Whether some agent other than this one and those in `except` has a live participant
   /// and is not suspected: one that can still take part in agreeing on a change.
   bool others_answer(const std::vector<core::AgentId>& except) const;
