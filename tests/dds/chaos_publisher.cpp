@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
   q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = 4;
+  // What the agents' consensus reader asks for (QosPlan::asserted): without it a writer is not
+  // matched with that reader at all (no other reader asks for more than the default).
+  q.liveliness().kind = MANUAL_BY_TOPIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(flockmap::dds::kRunningLease);
   q.endpoint().history_memory_policy =
       eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   std::map<std::string, DataWriter*> w;

@@ -324,6 +324,7 @@ void DdsBus::reopen(const std::string& why) {
   // What made this one anew covers both: a pause the watch saw meanwhile, and the old
   // participant's leases running out (taken in just now) that a pause leaves behind.
   dropping_.clear();  // leases of the old participant's peers: they answer the new one
+  peers_.forget_liveliness();  // as the old participant's readers saw it
   paused_for_.store(0.0, std::memory_order_release);
   if (had_map && !map_read_) add_map_reader();
   if (ring_.placed()) {

@@ -69,6 +69,8 @@ class PeerTracker {
   /// longer matched).
   void liveliness_changed(core::AgentId a, const std::string& writer, int alive_change,
                           int not_alive_change, std::chrono::steady_clock::time_point now);
+  /// Forgets every writer's liveliness (a participant made anew matches the writers again).
+  void forget_liveliness() { liveliness_.clear(); }
   /// How long every writer of an agent must have been without liveliness before it counts
   /// as stopped: a starved reader's timer may fire before it takes in an assertion waiting
   /// in its socket, and take it in a moment later.
