@@ -257,8 +257,10 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           // are waiting themselves, on someone whose neighbours will drop it (measured: with
           // only the rules below, every agent of a 7-agent swarm waited four timeouts for a
           // hung one, and one that waited on its neighbour came within 10 ms of dropping that
-          // healthy neighbour). A process that runs yet never sends what we wait for gets
-          // three timeouts, then the rules below.
+          // healthy neighbour). A process that runs yet never sends what we wait for gets one
+          // more timeout, then the rules below: the ones that wait on a stopped one time out
+          // at about the same moment as we do, and a cycle of agents that all run and wait
+          // (after two were killed, say) must not hold the swarm three timeouts more.
           std::vector<core::AgentId> stopped, running;
           for (core::AgentId a : waiting) {
             const auto r = bus.running(a);
@@ -284,11 +286,11 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
                                       std::to_string(static_cast<int>(o.peer_timeout_seconds)) +
                                       " s, and its process stopped");
             }
-          } else if (!running.empty() && running_waits < 3) {
+          } else if (!running.empty() && running_waits < 1) {
             ++running_waits;
             spdlog::warn("step {}: the agents we wait for ({}) went quiet, but {} still run: they "
-                         "are waiting too; waiting on ({} of 3)",
-                         runner.step(), joined(waiting), joined(running), running_waits);
+                         "are waiting too; waiting on for one more timeout",
+                         runner.step(), joined(waiting), joined(running));
           } else if (elsewhere >= 0 && behind_waits < 3) {
             ++behind_waits;
             const std::string ids = joined(waiting);
