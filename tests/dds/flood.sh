@@ -3,8 +3,11 @@
 # agent from an id the swarm keeps for joiners, each of a new key, every eighth longer than
 # any genuine sample) for 20 s leaves an agent's resident memory within +10% of what it was
 # when the flood began (the far-future ones are refused before they are converted, the
-# oversized ones find no payload in the reader's fixed pool); the run completes with the map
-# of the run without it. Budget: about 60 s (the run, 10 to 30 s, and the flood).
+# oversized ones find no payload in the reader's fixed pool, and once the run has caught up
+# with the flood's steps, 1000 on, they are refused before they are converted as the
+# iterates of an id that has sent nothing else: converted and queued for the agent's thread,
+# they took agent 0 from +3.7 % to +7.7 .. +9.8 %); the run completes with the map of the
+# run without it. Budget: about 60 s (the run, 10 to 30 s, and the flood).
 # usage (inside scripts/netns-run): flood.sh BIN_DIR SOURCE_DIR DOMAIN FLOOD_PUBLISHER
 source "$(dirname "$0")/lib.sh"
 bin=$1 src=$2 domain=$3 flood=$4
@@ -49,6 +52,9 @@ check "the run completes with exit 0" test $rc -eq 0
 ((rc == 0)) || show_logs "$work/run"
 check "agent 0 refused the far-future iterates" \
   grep -q "rejected a sample on flockmap/consensus: an iterate of step [0-9]*, after this agent's" \
+  "$work/run/logs/agent-0.log"
+check "agent 0 refused the stranger's iterates once it had caught up with their steps" \
+  grep -q "rejected a sample on flockmap/consensus: an iterate of agent 9, which is not a member" \
   "$work/run/logs/agent-0.log"
 "$bin/flockmap" sim --scenario "$work/s.yaml" --out "$work/sim" --quiet --no-plots
 check "map.csv is byte-identical to the run without the flood" \

@@ -61,7 +61,12 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
       limits_(limits),
       lease_seconds_(options.lease_seconds),
       peers_(role == Role::agent ? id : -1, limits.agents, limits.steps),
+      may_iterate_(new std::atomic<bool>[static_cast<std::size_t>(std::max(0, limits.agents))]),
       options_(options) {
+  for (core::AgentId a = 0; a < limits_.agents; ++a) {
+    may_iterate_[static_cast<std::size_t>(a)].store(limits_.members < 0 || a < limits_.members,
+                                                    std::memory_order_relaxed);
+  }
   // Every counter exists before the first reader does (deliver() looks them up).
   for (const char* t : {kPoseTopic, kPoseBeacon, kTrackTopic, kConsensusTopic, kLeaderTopic, kRoleTopic,
                         kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic,
@@ -98,9 +103,10 @@ void DdsBus::open() {
     io.add_reader<wire::Pose>(
         kPoseTopic, io.topics_.at(kPoseTopic),
         checked<protocol::Pose, wire::Pose>(
-            limits_, [from_agent, heard_pose, put](protocol::Pose& m, const Sender& sender) {
+            limits_, [this, from_agent, heard_pose, put](protocol::Pose& m, const Sender& sender) {
               if (!from_agent(m.agent, sender)) return std::string("wrong sender");
               heard_pose(m.agent, m.step);
+              learn_admissions(m);
               return put(std::move(m));
             }),
         subscriber);
@@ -178,7 +184,15 @@ void DdsBus::open() {
           kConsensusTopic, named,
           [this, iterate](const wire::Iterate& w) -> Delivery {
             const core::Step own = own_pose_step_.load(std::memory_order_acquire);
-            if (w.step() <= own) return iterate(w);
+            if (w.step() <= own) {
+              if (may_iterate(w.agent())) return iterate(w);
+              return {[why = "an iterate of agent " + std::to_string(w.agent()) +
+                             ", which is not a member and has sent no request to join nor "
+                             "any pose, nor is it in any pose's view"](const Sender&) {
+                        return why;
+                      },
+                      -1};
+            }
             return {[why = "an iterate of step " + std::to_string(w.step()) +
                            ", after this agent's latest pose (step " + std::to_string(own) +
                            ")"](const Sender&) { return why; },
@@ -187,7 +201,18 @@ void DdsBus::open() {
           tiles);
       io.add_reader<wire::RoleAnnouncement>(
           kRoleTopic, io.topics_.at(kRoleTopic),
-          checked<protocol::RoleAnnouncement, wire::RoleAnnouncement>(limits_, agents_own));
+          checked<protocol::RoleAnnouncement, wire::RoleAnnouncement>(
+              limits_,
+              [this, from_agent, put](protocol::RoleAnnouncement& m, const Sender& sender) {
+                if (!from_agent(m.agent, sender)) return std::string("wrong sender");
+                // A request to join: a member that holds it may adopt the join (and then use
+                // the joiner's iterates).
+                if (m.join_at >= 0) {
+                  may_iterate_[static_cast<std::size_t>(m.agent)].store(true,
+                                                                        std::memory_order_release);
+                }
+                return put(std::move(m));
+              }));
       // The leader's commands, filtered on the recipient before delivery: this reader never
       // holds another agent's command.
       fdds::ContentFilteredTopic* mine = io.participant_->create_contentfilteredtopic(
@@ -438,6 +463,32 @@ void DdsBus::await(const std::vector<core::AgentId>& agents) {
     if (a < 0 || a >= limits_.agents || awaited_[static_cast<std::size_t>(a)] != 0) continue;
     awaited_[static_cast<std::size_t>(a)] = 1;
     ++awaited_count_;
+  }
+}
+
+bool DdsBus::may_iterate(core::AgentId a) const {
+  return a < 0 || a >= limits_.agents ||
+         may_iterate_[static_cast<std::size_t>(a)].load(std::memory_order_acquire);
+}
+
+void DdsBus::learn_admissions(const protocol::Pose& m) {
+  // The runner learns of members from M(0), join requests (the role reader) and poses, any
+  // agent's (a joiner takes its view from the newest pose it heard): so every pose counts,
+  // its sender's id included, a stranger's too. What this keeps out is iterates from an id
+  // that has sent nothing else (under --secure, an id without a certificate sends nothing).
+  auto let_in = [this](core::AgentId a) {
+    if (a >= 0 && a < limits_.agents) {
+      may_iterate_[static_cast<std::size_t>(a)].store(true, std::memory_order_release);
+    }
+  };
+  let_in(m.agent);
+  for (std::size_t byte = 0; byte < m.view.size(); ++byte) {
+    for (int bit = 0; bit < 8; ++bit) {
+      if ((m.view[byte] >> bit) & 1u) let_in(static_cast<core::AgentId>(byte * 8 + bit));
+    }
+  }
+  for (const protocol::ViewChange& c : m.changes) {
+    if (c.join) let_in(c.agent);
   }
 }
 

@@ -91,6 +91,7 @@ dds::Limits limits_of(const scenario::Scenario& s) {
   const protocol::Schedule schedule = scenario::make_schedule(s);
   dds::Limits l;
   l.agents = schedule.capacity;  // ids of joining agents too
+  l.members = s.agents.count;
   l.cells = s.make_grid().size();
   l.rounds = schedule.rounds;
   l.steps = schedule.steps;

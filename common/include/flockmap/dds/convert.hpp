@@ -16,6 +16,9 @@ namespace flockmap::dds {
 /// What a receiver accepts.
 struct Limits {
   int agents = 0;        ///< ids 0 .. agents-1
+  /// M(0), the members at step 0, are ids 0 .. members-1 (agents.count; the others may only
+  /// join). Negative: every id (a tool or a test that knows no scenario).
+  int members = -1;
   int cells = 0;         ///< cell ids 0 .. cells-1
   int rounds = 0;        ///< consensus rounds 0 .. rounds-1
   core::Step steps = 0;  ///< steps 0 .. steps-1

@@ -213,12 +213,25 @@ class DdsBus final : public protocol::Bus {
   void watch_pauses();
   /// Applies what the DDS threads enqueued (receive(), without the pause check).
   void take_inbox();
+  /// Whether an iterate claiming to be from `a` may be used one day (may_iterate_); any
+  /// thread. An id out of range is left to from_wire to refuse.
+  bool may_iterate(core::AgentId a) const;
+  /// From a pose: its sender, and the ids its view and its pending joins hold, are let in
+  /// (may_iterate_). The owner's thread.
+  void learn_admissions(const protocol::Pose& m);
 
   Role role_;
   core::AgentId id_;
   Limits limits_;
   double lease_seconds_;
   PeerTracker peers_;  ///< the failure detector
+  /// Per agent id: whether this process may ever use its iterates. The listeners refuse,
+  /// before converting it, an iterate of an id that is not in M(0) and that nothing read has
+  /// let in (its own request to join or pose, or a view or a join in anyone's pose): the
+  /// runner uses an iterate only from a member of its view of the step, and learns of members
+  /// only from those, each applied here (take_inbox) before the runner sees it. Set on the
+  /// owner's thread, never cleared. See learn_admissions().
+  std::unique_ptr<std::atomic<bool>[]> may_iterate_;
   // The inbox: all that DDS threads touch.
   std::mutex inbox_mutex_;
   std::condition_variable arrived_;
