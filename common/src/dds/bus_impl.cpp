@@ -69,6 +69,14 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat
   // A lost fragment must not stall a lock-step round for the default 3 s (DdsOptions).
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(heartbeat_seconds);
   q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
+  // Acknowledgements once a heartbeat period, not once a sample: Fast DDS 2.9 puts a heartbeat
+  // in the message of every sample it sends, and every reader answers each with an
+  // ACKNACK, two control messages per sample and reader (7 agents: 47 heartbeats and 38
+  // ACKNACKs per round for 44 samples). Without it the periodic heartbeat asks for all the
+  // period's samples at once (10 and 10 per round). Repair is hardly slower in a lock-step
+  // swarm: a writer seldom sends more on a topic before the round its sample belongs to is
+  // complete, so a lost one waited for the periodic heartbeat already (docs/LOCALITY.md).
+  q.reliable_writer_qos().disable_heartbeat_piggyback = true;
   if (plan.asserted) {
     q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kRunningLease);
