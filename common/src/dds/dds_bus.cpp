@@ -207,10 +207,7 @@ void DdsBus::open() {
                 if (!from_agent(m.agent, sender)) return std::string("wrong sender");
                 // A request to join: a member that holds it may adopt the join (and then use
                 // the joiner's iterates).
-                if (m.join_at >= 0) {
-                  may_iterate_[static_cast<std::size_t>(m.agent)].store(true,
-                                                                        std::memory_order_release);
-                }
+                if (m.join_at >= 0) let_in(m.agent);
                 return put(std::move(m));
               }));
       // The leader's commands, filtered on the recipient before delivery: this reader never
@@ -471,16 +468,17 @@ bool DdsBus::may_iterate(core::AgentId a) const {
          may_iterate_[static_cast<std::size_t>(a)].load(std::memory_order_acquire);
 }
 
+void DdsBus::let_in(core::AgentId a) {
+  if (a >= 0 && a < limits_.agents) {
+    may_iterate_[static_cast<std::size_t>(a)].store(true, std::memory_order_release);
+  }
+}
+
 void DdsBus::learn_admissions(const protocol::Pose& m) {
   // The runner learns of members from M(0), join requests (the role reader) and poses, any
   // agent's (a joiner takes its view from the newest pose it heard): so every pose counts,
   // its sender's id included, a stranger's too. What this keeps out is iterates from an id
   // that has sent nothing else (under --secure, an id without a certificate sends nothing).
-  auto let_in = [this](core::AgentId a) {
-    if (a >= 0 && a < limits_.agents) {
-      may_iterate_[static_cast<std::size_t>(a)].store(true, std::memory_order_release);
-    }
-  };
   let_in(m.agent);
   for (std::size_t byte = 0; byte < m.view.size(); ++byte) {
     for (int bit = 0; bit < 8; ++bit) {

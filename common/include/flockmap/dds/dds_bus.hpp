@@ -219,6 +219,8 @@ class DdsBus final : public protocol::Bus {
   /// From a pose: its sender, and the ids its view and its pending joins hold, are let in
   /// (may_iterate_). The owner's thread.
   void learn_admissions(const protocol::Pose& m);
+  /// Lets `a` in (may_iterate_), if it is an agent id.
+  void let_in(core::AgentId a);
 
   Role role_;
   core::AgentId id_;
