@@ -19,6 +19,8 @@ flockmap_add_test(test_bounds dds/test_bounds.cpp flockmap::runtime flockmap::si
 flockmap_add_test(test_participant_id dds/test_participant_id.cpp flockmap::dds)
 flockmap_add_test(test_guarded dds/test_guarded.cpp flockmap::runtime flockmap::wire)
 target_include_directories(test_guarded PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
+flockmap_add_test(test_writer_qos dds/test_writer_qos.cpp flockmap::dds)
+target_include_directories(test_writer_qos PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
 flockmap_add_test(test_peers dds/test_peers.cpp flockmap::dds)
 flockmap_add_test(test_name_binding dds/test_name_binding.cpp flockmap::dds)
 target_include_directories(test_name_binding PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
