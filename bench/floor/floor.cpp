@@ -164,10 +164,6 @@ fdds::DataWriterQos writer_qos(const Options& o) {
   q.endpoint().history_memory_policy = frtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.reliable_writer_qos().times.heartbeatPeriod = seconds(0.020);
   q.reliable_writer_qos().times.nackResponseDelay = seconds(0.0);
-  // As flockmap's writers (common/src/dds/bus_impl.cpp): acknowledgements asked for once a
-  // heartbeat period, not beside every sample, so that floor and system pay the same control
-  // traffic per sample.
-  q.reliable_writer_qos().disable_heartbeat_piggyback = true;
   q.writer_resource_limits().matched_subscriber_allocation =
       eprosima::fastrtps::ResourceLimitedContainerConfig(
           0, static_cast<std::size_t>(o.processes) + 16, 1);

@@ -1,5 +1,7 @@
 // The QoS of flockmap's writers (common/src/dds/bus_impl.cpp, writer_qos): what the swarm's
 // measured costs and the known Fast DDS 2.9.1 faults depend on.
+#include <cstdint>
+
 #include <catch2/catch.hpp>
 
 #include "bus_impl.hpp"
@@ -7,29 +9,33 @@
 
 namespace fdd = flockmap::dds;  // not eprosima's
 
-TEST_CASE("a plain swarm's writers ask for acknowledgements once a heartbeat period") {
+TEST_CASE("writers heartbeat at the period asked for and answer a NACK at once") {
   fdd::Limits limits;
   limits.agents = 7;
   limits.rounds = 2;
   for (const char* topic : {fdd::kPoseTopic, fdd::kConsensusTopic, fdd::kTrackTopic}) {
-    const auto q = fdd::writer_qos(fdd::qos_plan(topic, limits), limits.agents, 0.02, false);
     INFO(topic);
-    CHECK(q.reliable_writer_qos().disable_heartbeat_piggyback);
-    CHECK(q.reliable_writer_qos().times.heartbeatPeriod.to_ns() == 20'000'000);
-    CHECK(q.reliable_writer_qos().times.nackResponseDelay.to_ns() == 0);
+    for (double period : {0.02, 0.1}) {
+      const auto q = fdd::writer_qos(fdd::qos_plan(topic, limits), limits.agents, period);
+      CHECK(q.reliable_writer_qos().times.heartbeatPeriod.to_ns() ==
+            static_cast<std::int64_t>(period * 1e9 + 0.5));
+      CHECK(q.reliable_writer_qos().times.nackResponseDelay.to_ns() == 0);
+    }
   }
 }
 
-TEST_CASE("a secure swarm's writers keep the heartbeat beside each sample") {
-  // Without it Fast DDS 2.9.1 aborted under RTPS protection (docs/SECURITY.md, "Known
-  // problem: Fast DDS aborts with the heartbeat piggyback off").
+TEST_CASE("writers keep the heartbeat beside each sample") {
+  // Turned off, Fast DDS 2.9.1 aborted under --secure (docs/SECURITY.md, "Known problem: Fast
+  // DDS aborts with the heartbeat piggyback off"), and each of four whole-suite runs with it
+  // off on plain swarms had a test fail (docs/LOCALITY.md, "One acknowledgement per heartbeat
+  // period").
   fdd::Limits limits;
-  limits.agents = 7;
+  limits.agents = 50;
   limits.rounds = 2;
   for (const char* topic : {fdd::kPoseTopic, fdd::kConsensusTopic, fdd::kTrackTopic}) {
-    const auto q = fdd::writer_qos(fdd::qos_plan(topic, limits), limits.agents, 0.1, true);
     INFO(topic);
-    CHECK_FALSE(q.reliable_writer_qos().disable_heartbeat_piggyback);
-    CHECK(q.reliable_writer_qos().times.heartbeatPeriod.to_ns() == 100'000'000);
+    CHECK_FALSE(fdd::writer_qos(fdd::qos_plan(topic, limits), limits.agents, 0.1)
+                    .reliable_writer_qos()
+                    .disable_heartbeat_piggyback);
   }
 }

@@ -50,8 +50,7 @@ Sender sender_of_partitions(const std::vector<std::string>& partitions) {
   return roles == 1 ? found : Sender{};
 }
 
-fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat_seconds,
-                               bool secure) {
+fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat_seconds) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
@@ -70,19 +69,6 @@ fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat
   // A lost fragment must not stall a lock-step round for the default 3 s (DdsOptions).
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(heartbeat_seconds);
   q.reliable_writer_qos().times.nackResponseDelay = eprosima::fastrtps::Duration_t(0, 0);
-  // Acknowledgements once a heartbeat period, not once a sample: Fast DDS 2.9 puts a heartbeat
-  // in the message of every sample it sends once the writer's history is full (a keep-last
-  // history is, after its first `depth` samples: StatefulWriter::send_heartbeat_piggyback_nts_),
-  // and every reader answers each with an ACKNACK, two control messages per sample and reader (7 agents: 47 heartbeats and 38
-  // ACKNACKs per round for 44 samples). Without it the periodic heartbeat asks for all the
-  // period's samples at once (10 and 10 per round). Repair is hardly slower in a lock-step
-  // swarm: a writer seldom sends more on a topic before the round its sample belongs to is
-  // complete, so a lost one waited for the periodic heartbeat already (docs/LOCALITY.md).
-  // Not under DDS Security: with it, agents of a secure swarm aborted inside Fast DDS 2.9.1
-  // (RTPSMessageGroup::send, "msg->max_size >= msg->length + statistics_submessage_length":
-  // the message grows when it is encrypted, and the statistics submessage is added after),
-  // in 4 of 6 secure runs of tests/dds/pause_rejoin.sh under load, none of 6 without.
-  q.reliable_writer_qos().disable_heartbeat_piggyback = !secure;
   if (plan.asserted) {
     q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(kRunningLease);

@@ -54,8 +54,7 @@ Sender sender_of_partitions(const std::vector<std::string>& partitions);
 inline constexpr int kWriteAttempts = 30;
 
 /// Every topic is reliable and keep-last, sized by its QosPlan (topics.hpp).
-fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat_seconds,
-                               bool secure);
+fdds::DataWriterQos writer_qos(const QosPlan& plan, int agents, double heartbeat_seconds);
 /// `largest`: the longest payload a genuine sample of the topic takes (largest_sample_bytes).
 fdds::DataReaderQos reader_qos(const QosPlan& plan, std::size_t largest);
 
@@ -329,11 +328,9 @@ class DdsBus::Impl {
   void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
                   Convert<Wire> convert, fdds::Subscriber* subscriber = nullptr);
   void add_writer(const std::string& topic_name);
-  /// The QoS of a writer of `topic` (its QosPlan, sized from the swarm, the heartbeat, and
-  /// whether DDS Security is on).
+  /// The QoS of a writer of `topic` (its QosPlan, sized from the swarm, and the heartbeat).
   fdds::DataWriterQos writer_qos_of(const std::string& topic) const {
-    return writer_qos(qos_plan(topic, bus_.limits_), bus_.limits_.agents, heartbeat_seconds_,
-                      secure_);
+    return writer_qos(qos_plan(topic, bus_.limits_), bus_.limits_.agents, heartbeat_seconds_);
   }
   /// Neighbour-only poses (Limits::locality): an agent's pose and consensus writers on a
   /// publisher of its own whose partition is its tile, its beacon writer (kPoseBeacon) in
