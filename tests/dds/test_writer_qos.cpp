@@ -9,14 +9,23 @@
 
 namespace fdd = flockmap::dds;  // not eprosima's
 
-TEST_CASE("writers heartbeat at the period asked for and answer a NACK at once") {
+namespace {
+constexpr const char* kTopics[] = {fdd::kPoseTopic, fdd::kConsensusTopic, fdd::kTrackTopic};
+
+// The QoS flockmap gives a writer of `topic` in a swarm of `agents` (2 consensus rounds).
+auto qos_of(const char* topic, int agents, double heartbeat_seconds) {
   fdd::Limits limits;
-  limits.agents = 7;
+  limits.agents = agents;
   limits.rounds = 2;
-  for (const char* topic : {fdd::kPoseTopic, fdd::kConsensusTopic, fdd::kTrackTopic}) {
+  return fdd::writer_qos(fdd::qos_plan(topic, limits), agents, heartbeat_seconds);
+}
+}  // namespace
+
+TEST_CASE("writers heartbeat at the period asked for and answer a NACK at once") {
+  for (const char* topic : kTopics) {
     INFO(topic);
     for (double period : {0.02, 0.1}) {
-      const auto q = fdd::writer_qos(fdd::qos_plan(topic, limits), limits.agents, period);
+      const auto q = qos_of(topic, 7, period);
       CHECK(q.reliable_writer_qos().times.heartbeatPeriod.to_ns() ==
             static_cast<std::int64_t>(period * 1e9 + 0.5));
       CHECK(q.reliable_writer_qos().times.nackResponseDelay.to_ns() == 0);
@@ -27,15 +36,10 @@ TEST_CASE("writers heartbeat at the period asked for and answer a NACK at once")
 TEST_CASE("writers keep the heartbeat beside each sample") {
   // Turned off, Fast DDS 2.9.1 aborted under --secure (docs/SECURITY.md, "Known problem: Fast
   // DDS aborts with the heartbeat piggyback off"), and each of four whole-suite runs with it
-  // off on plain swarms had a test fail (docs/LOCALITY.md, "One acknowledgement per heartbeat
+  // off (three on plain swarms only) had a test fail (docs/LOCALITY.md, "One acknowledgement per heartbeat
   // period").
-  fdd::Limits limits;
-  limits.agents = 50;
-  limits.rounds = 2;
-  for (const char* topic : {fdd::kPoseTopic, fdd::kConsensusTopic, fdd::kTrackTopic}) {
+  for (const char* topic : kTopics) {
     INFO(topic);
-    CHECK_FALSE(fdd::writer_qos(fdd::qos_plan(topic, limits), limits.agents, 0.1)
-                    .reliable_writer_qos()
-                    .disable_heartbeat_piggyback);
+    CHECK_FALSE(qos_of(topic, 50, 0.1).reliable_writer_qos().disable_heartbeat_piggyback);
   }
 }
