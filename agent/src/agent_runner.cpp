@@ -70,12 +70,18 @@ bool in_bits(const std::vector<std::uint8_t>& bits, core::AgentId a) {
 
 void AgentRunner::publish_pose() {
   // A suspect that answered again before this pose goes out is not proposed after all: a
-  // cascade (we waited on it while it waited on the one that really stopped) costs no one.
-  std::vector<core::AgentId> answered;
+  // cascade (we waited on it while it waited on the one that really stopped) does not cost
+  // the swarm a member. It costs the map the lock-step: we went on without the suspect at
+  // the step we proposed its leave, and that is counted (went_without()) for the results.
+  std::vector<protocol::ViewChange> answered;
   for (const protocol::ViewChange& c : membership_.unannounced()) {
-    if (!c.join && !bus_.suspected(c.agent)) answered.push_back(c.agent);
+    if (!c.join && !bus_.suspected(c.agent)) answered.push_back(c);
   }
-  for (core::AgentId a : answered) membership_.withdraw_leave(a);
+  for (const protocol::ViewChange& c : answered) {
+    if (membership_.withdraw_leave(c.agent)) {
+      went_without_.push_back({c.agent, c.effective - membership_.delay()});
+    }
+  }
   protocol::Pose p = node_.pose(step_);
   p.view = membership_.bits(step_);
   p.changes = membership_.announce(step_);

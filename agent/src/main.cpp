@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
     stats.speed_clamps = node->speed_clamps();
     stats.poses_not_waited_for = runner.distant();
     stats.member_poses = runner.others();
+    for (const auto& w : runner.went_without()) stats.went_without.emplace_back(w.agent, w.step);
     runtime::write_stats(stats_file, bus, stats, result);
     return runtime::exit_status(result, flockmap::dds::participant_name(flockmap::dds::Role::agent, id), stats);
   });

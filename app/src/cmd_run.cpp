@@ -587,7 +587,10 @@ int run_swarm(const RunOptions& given) {
   m["monitor_losses"] = monitor_losses;
   // Sums over the agents' stats: steps at which an agent's velocity was clamped to
   // agents.max_speed; member poses an agent went on without (local waiting), of all.
+  // And the members an agent went on without that then answered and stayed
+  // (AgentRunner::went_without): the run is not the lock-step one, though no one was lost.
   std::uint64_t clamps = 0, not_waited = 0, member_poses = 0;
+  nlohmann::json without = nlohmann::json::array();
   auto add = [](const nlohmann::json& st, const char* key, std::uint64_t& sum) {
     if (st.is_object() && st.contains(key) && st[key].is_number_unsigned()) {
       sum += st[key].get<std::uint64_t>();
@@ -598,7 +601,16 @@ int run_swarm(const RunOptions& given) {
     add(st, "speed_clamps", clamps);
     add(st, "poses_not_waited_for", not_waited);
     add(st, "member_poses", member_poses);
+    if (st.is_object() && st.contains("went_without") && st["went_without"].is_array()) {
+      for (const auto& w : st["went_without"]) {
+        if (w.is_object() && w.contains("agent") && w["agent"].is_number_integer() &&
+            w.contains("step") && w["step"].is_number_integer()) {
+          without.push_back({{"agent", i}, {"without", w["agent"]}, {"step", w["step"]}});
+        }
+      }
+    }
   }
+  m["went_without"] = without;
   m["speed_clamps"] = clamps;
   m["poses_not_waited_for"] = not_waited;
   m["member_poses"] = member_poses;
@@ -632,6 +644,12 @@ int run_swarm(const RunOptions& given) {
                                  changes[i]["step"].get<long long>(),
                                  changes[i]["informed"].dump());
       }
+    }
+    for (const auto& w : without) {
+      std::cout << fmt::format(
+          "  agent {} went on without agent {} at step {} (it timed out on it, and the other "
+          "answered again): this run is not the lock-step one, and its map not flockmap sim's\n",
+          w["agent"].get<int>(), w["without"].get<int>(), w["step"].get<long long>());
     }
     if (leader_restarts > 0) {
       std::cout << fmt::format("  the leader was restarted {} time{} and resumed\n",

@@ -161,6 +161,16 @@ bool InMemoryHub::suspects(int e, core::AgentId a, core::Step needed_from) const
       (l->cut_from < 0 || l->cut_from == a)) {
     return true;
   }
+  // A sample of a's on its way to e that has waited as long as the detector: e timed out
+  // on a peer that is only late (a held sample comes in order, so the oldest tells).
+  if (l != nullptr && l->cut_since < 0) {
+    for (const Held& h : l->held) {
+      if (h.from == a && h.to == e) {
+        if (pass_ - h.sent >= detect_passes_) return true;
+        break;
+      }
+    }
+  }
   const auto lost = lost_.find({a, e});
   return lost != lost_.end() && lost->second >= needed_from;
 }

@@ -358,6 +358,16 @@ SimOutcome run_sim(const scenario::Scenario& s, const std::filesystem::path& dir
   }
   metrics["poses_not_waited_for"] = not_waited;
   metrics["member_poses"] = member_poses;
+  // Members an agent went on without and that stayed (AgentRunner::went_without), as
+  // flockmap run reports them: each one makes the run differ from the lock-step one.
+  nlohmann::json without = nlohmann::json::array();
+  for (std::size_t i = 0; i < swarm.agent_runners().size(); ++i) {
+    for (const auto& w : swarm.agent_runners()[i]->went_without()) {
+      without.push_back(
+          {{"agent", swarm.agents()[i]->id()}, {"without", w.agent}, {"step", w.step}});
+    }
+  }
+  metrics["went_without"] = without;
   metrics["map_cells_by_agent"] = monitor::cells_by_agent(swarm.monitor().global_map());
   const auto& c = swarm.hub().counts();
   metrics["bus_samples"] = {{"pose", c.pose},

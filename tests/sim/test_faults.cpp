@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <set>
+#include <tuple>
 #include <vector>
 
 #include "flockmap/scenario/scenario.hpp"
@@ -58,6 +59,8 @@ struct Outcome {
   std::set<core::AgentId> changed, changed_by_observers;
   std::vector<int> joins_by_agent, yields_by_agent;
   std::vector<core::Step> steps_alone_by_agent;
+  /// (agent, member, step): members an agent went on without that answered and stayed.
+  std::vector<std::tuple<core::AgentId, core::AgentId, core::Step>> went_without;
   /// Each agent's members at its last step.
   std::vector<std::vector<core::AgentId>> last_members;
   /// Per cell: the agent the map took its estimate from; the centralised fusion; the truth.
@@ -97,6 +100,10 @@ Outcome run(const scenario::Scenario& s, const std::vector<sim::Fault>& faults) 
     o.joins_by_agent.push_back(r->joins());
     o.yields_by_agent.push_back(r->rival_yields());
     o.steps_alone_by_agent.push_back(r->steps_alone());
+    for (const auto& w : r->went_without()) {
+      o.went_without.emplace_back(static_cast<core::AgentId>(o.steps_alone_by_agent.size() - 1),
+                                  w.agent, w.step);
+    }
     o.last_members.push_back(r->members());
   }
   const std::set<core::AgentId> by_agents = o.changed;
@@ -464,6 +471,39 @@ TEST_CASE("a delayed link only slows the swarm down: the same bits as without it
   CHECK(o.conflicts == 0);
   CHECK(o.dropped == 0);
   CHECK(same_bits(o.estimate, clean.estimate));
+}
+
+TEST_CASE("a peer only late past the detector: gone on without, kept, and the run says so",
+          "[sim][faults]") {
+  const scenario::Scenario s = paper();
+  const Outcome clean = run(s, {});
+  // What agents 2 and 3 send each other from agent 2's step 1000 on, for 3 passes, is held
+  // 30 passes, longer than the detector's 20: each times out on the other, goes on without
+  // it, and proposes that it leave; the held samples then come, and each takes its proposal
+  // back before it went out (a peer that answered again). Over DDS this is a peer timeout on
+  // a peer that was only late (measured: 50 agents on 2 cores, a pose of step 0 that came
+  // 32 s after it was sent, the timeout being 30 s). The swarm loses no one, but the two
+  // computed a step without each other: the map is not the lock-step one, and the run must
+  // say so (went_without), not pass for a fault-free run.
+  const Outcome o = run(s, {link(sim::Fault::Kind::delay, 2, 3, 1000, 3, 30)});
+  CHECK(o.changed.empty());
+  CHECK(o.dropped == 0);
+  CHECK(o.gaps.empty());
+  for (const auto& m : o.last_members) CHECK(m == std::vector<core::AgentId>{0, 1, 2, 3, 4, 5, 6});
+  CHECK_FALSE(same_bits(o.estimate, clean.estimate));
+  REQUIRE_FALSE(o.went_without.empty());
+  for (const auto& [agent, without, step] : o.went_without) {
+    INFO("agent " << agent << " went on without " << without << " at step " << step);
+    CHECK(((agent == 2 && without == 3) || (agent == 3 && without == 2)));
+    CHECK(step >= 1000);
+    CHECK(step <= 1002);
+  }
+  // Held less than the detector: a wait only, nothing gone without.
+  const Outcome wait = run(s, {link(sim::Fault::Kind::delay, 2, 3, 1000, 3, 15)});
+  CHECK(wait.went_without.empty());
+  CHECK(same_bits(wait.estimate, clean.estimate));
+  // Fault-free: no one goes on without anyone.
+  CHECK(clean.went_without.empty());
 }
 
 sim::Fault partition(core::Step step, int passes, std::vector<core::AgentId> group) {

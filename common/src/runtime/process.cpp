@@ -162,6 +162,10 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
     j["speed_clamps"] = stats.speed_clamps;
     j["poses_not_waited_for"] = stats.poses_not_waited_for;
     j["member_poses"] = stats.member_poses;
+    nlohmann::json without = nlohmann::json::array();
+    for (const auto& [agent, step] : stats.went_without)
+      without.push_back({{"agent", agent}, {"step", step}});
+    j["went_without"] = without;
     j["tile_moves"] = {{"writer", bus.tiles().writer_moves()},
                        {"reader", bus.tiles().reader_moves()}};
   }

@@ -82,6 +82,17 @@ class AgentRunner {
   std::uint64_t distant() const { return distant_; }
   std::uint64_t others() const { return others_; }
 
+  /// A member this agent suspected and went on without (a step, or the rest of a step's
+  /// rounds), whose leave it then took back because the member answered again before the
+  /// leave went out: the swarm keeps it, but this agent's step `step` was computed without
+  /// it, so the run is no longer the lock-step one (nor bit-identical to `flockmap sim`).
+  /// No one else can know of it; the run's results must say so (flockmap run sums these).
+  struct WentWithout {
+    core::AgentId agent = 0;
+    core::Step step = 0;
+  };
+  const std::vector<WentWithout>& went_without() const { return went_without_; }
+
   /// Called at every step with the agent's id, the step and the poses it read at its barrier
   /// (its own among them), for audits of who was waited for (sim::NeighbourAudit).
   using PoseObserver =
@@ -133,6 +144,7 @@ class AgentRunner {
   std::size_t distant_now_ = 0;  ///< members skip_distant() took out of this step's wait
   std::uint64_t distant_ = 0;
   std::uint64_t others_ = 0;
+  std::vector<WentWithout> went_without_;
   PoseObserver observer_;
   double wait_step_reach_ = -1.0;  ///< negative: max_speed dt
 };

@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -59,6 +60,9 @@ struct LoopStats {
   /// the other members' poses of its steps.
   std::uint64_t poses_not_waited_for = 0;
   std::uint64_t member_poses = 0;
+  /// (agent) members it went on without at a step, suspecting them, that then answered and
+  /// stayed (AgentRunner::went_without): (member, step) pairs.
+  std::vector<std::pair<core::AgentId, core::Step>> went_without;
 };
 
 /// An agent or the leader that has finished stays until the monitor's final map is out (at

@@ -59,7 +59,10 @@ class Tap {
 ///   other end suspects it, and the one that still hears its peer does not: an asymmetric
 ///   radio link, or a reader matched late with one writer.
 /// - A delayed link holds every sample `hold` passes and then delivers it, in order. Latency
-///   is not silence: no one suspects anyone over it.
+///   is not silence: no one suspects anyone over it, unless a sample waits on it for
+///   detect_passes() passes or more (a hold that long): then its receiver suspects its
+///   sender until it has come, as over DDS a peer timeout fires on a peer that is only late
+///   (endpoint_loop), and the peer answers again when its sample arrives.
 /// - A cut link holds what is sent over it, as a reliable writer keeps what its reader has not
 ///   acknowledged. After detect_passes() passes the two ends suspect each other (only each
 ///   other: suspicion is per endpoint), and what was held, and whatever is sent while the cut
@@ -154,7 +157,8 @@ class InMemoryHub {
 
   // A sample in transit on a faulty link.
   struct Held {
-    long due = 0;  ///< pass from which it may be delivered
+    long sent = 0;  ///< pass it was sent in
+    long due = 0;   ///< pass from which it may be delivered
     int from = 0, to = 0;
     core::Step step = 0;
     std::function<void()> put;
@@ -240,7 +244,7 @@ class InMemoryHub {
     } else {
       const long due = std::max(pass_ + (l->delay_until >= 0 ? l->hold : 0),
                                 l->held.empty() ? 0 : l->held.back().due);
-      l->held.push_back({due, from, to, m.step, [this, &box, m] { put(box, m); }});
+      l->held.push_back({pass_, due, from, to, m.step, [this, &box, m] { put(box, m); }});
     }
   }
   // Every broadcast sample: to the shared box, and to every watched endpoint over its link.
