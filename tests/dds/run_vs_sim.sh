@@ -20,6 +20,8 @@ check "trajectories.csv is byte-identical too" cmp "$work/run/trajectories.csv" 
 check "series.csv is byte-identical too" cmp "$work/run/series.csv" "$work/sim/series.csv"
 check "no agent was lost (metrics.json)" test "$(json "$work/run/metrics.json" "m['drops']")" = 0
 check "the summary says no agent was lost" grep -q "no agent was lost" "$work/run.out"
+check "no agent went on without a member it kept (metrics.json went_without)" \
+  test "$(json "$work/run/metrics.json" "len(m['went_without'])")" = 0
 # Local waiting: the agents went on without member poses that could not be their neighbours'
 # (and the files above are the lock-step's all the same).
 read -r not_waited member_poses < <(json "$work/run/metrics.json" "f\"{m['poses_not_waited_for']} {m['member_poses']}\"")

@@ -143,6 +143,8 @@ class DdsBus final : public protocol::Bus {
   bool gone(Role r, core::AgentId id = 0) const;
   /// Agents whose participants have been discovered.
   int agents_seen() const { return peers_.agents_seen(); }
+  /// Whether a pose or an iterate of agent `a` has come yet.
+  bool heard_from(core::AgentId a) const { return peers_.heard_from(a); }
   /// See PeerTracker::others_answer.
   bool others_answer(const std::vector<core::AgentId>& except) const {
     return peers_.others_answer(except);

@@ -175,6 +175,7 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
     }
   }
   auto last_progress = clock::now();
+  const auto started = clock::now();  // the start-up's end
   bool leader_gone = false;  // since leader_gone_since
   clock::time_point leader_gone_since = clock::now();
   int ambiguous = 0;
@@ -216,7 +217,26 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           leader_gone = false;
         }
         const auto now = clock::now();
-        if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
+        // The start-up ends once every participant has been seen, but their endpoints are
+        // matched after that, each way on its own (measured, 50 agents on 2 cores: up to
+        // 40 s after the last participant was seen), and the poses of step 0 come only once
+        // both ways are. An agent that has sent us nothing yet is not silent but still being
+        // discovered: at step 0 it gets the start-up's time again, then the rules below (one
+        // that died is suspected by its lease, and not waited for).
+        std::vector<core::AgentId> unheard;
+        if (bus.role() == Role::agent && runner.step() == 0 && !o.joining &&
+            now - started < std::chrono::duration<double>(o.startup_seconds)) {
+          for (core::AgentId a : runner.waiting_for()) {
+            if (!bus.heard_from(a)) unheard.push_back(a);
+          }
+        }
+        if (!unheard.empty() &&
+            now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
+          spdlog::warn("step 0: nothing yet from agents {} (their endpoints are still being "
+                       "discovered); waiting on",
+                       joined(unheard));
+          last_progress = now;
+        } else if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
           if (o.describe) spdlog::warn("no progress for {} s: {}", o.peer_timeout_seconds, o.describe());
           // Only the ones furthest behind: the others are most likely waiting on them, and
           // dropping them too would take the whole swarm apart. If everyone we wait for

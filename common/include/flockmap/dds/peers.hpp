@@ -81,6 +81,8 @@ class PeerTracker {
   const std::vector<std::pair<core::AgentId, std::string>>& losses() const { return losses_; }
   /// Suspicions that ended because the agent was heard from again.
   std::uint64_t returns() const { return returns_; }
+  /// Whether a pose or an iterate of agent `a` has come (progressed()).
+  bool heard_from(core::AgentId a) const { return progress_.count(a) > 0; }
 
  private:
   core::AgentId self_;
