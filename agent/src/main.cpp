@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     }
     auto node = agent::make_simulated_agent(s, id, start, grid, truth);
     flockmap::dds::DdsBus bus(c.dds, flockmap::dds::Role::agent, id, c.limits);
+    bus.place(start);  // where its first pose will be (a joiner's too: it has not moved yet)
     agent::AgentRunner runner(*node, bus, schedule, join);
     flockmap::dds::LoopStats stats;
     flockmap::dds::LoopOptions loop = c.loop;

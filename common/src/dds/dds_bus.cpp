@@ -588,6 +588,13 @@ void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
   if (role_ == Role::agent) keep_to_resend(m.step, topic, m);
 }
 
+void DdsBus::place(core::Vec2 q) {
+  if (role_ != Role::agent || !limits_.locality.enabled() || ring_.placed()) return;
+  ring_.update(q);
+  const protocol::Tile tile = ring_.writer_tile();
+  impl_->move_tiles(&tile, &ring_.reader_tiles());
+}
+
 void DdsBus::publish(const protocol::Pose& m) {
   if (m.step > own_pose_step_.load(std::memory_order_relaxed)) {
     own_pose_step_.store(m.step, std::memory_order_release);  // before it is sent (flush)

@@ -143,6 +143,10 @@ class DdsBus final : public protocol::Bus {
   bool gone(Role r, core::AgentId id = 0) const;
   /// Agents whose participants have been discovered.
   int agents_seen() const { return peers_.agents_seen(); }
+  /// An agent with neighbour-only poses: puts its pose and consensus endpoints in the tiles
+  /// of `q`, where it will be at its first pose, before the start-up rather than at that
+  /// pose (each move is announced to every participant by endpoint discovery again).
+  void place(core::Vec2 q);
   /// Whether a pose or an iterate of agent `a` has come yet.
   bool heard_from(core::AgentId a) const { return peers_.heard_from(a); }
   /// See PeerTracker::others_answer.

@@ -221,10 +221,12 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
         // matched after that, each way on its own (measured, 50 agents on 2 cores: up to
         // 40 s after the last participant was seen), and the poses of step 0 come only once
         // both ways are. An agent that has sent us nothing yet is not silent but still being
-        // discovered: at step 0 it gets the start-up's time again, then the rules below (one
-        // that died is suspected by its lease, and not waited for).
+        // discovered: at step 0 an agent or the leader gives it the start-up's time again,
+        // then the rules below (one that died is suspected by its lease, and not waited for;
+        // measured, the leader timed out on an agent at step 0 in 1 of 3 runs without this).
+        // The monitor waits for a suspect anyway, until the swarm agrees it left.
         std::vector<core::AgentId> unheard;
-        if (bus.role() == Role::agent && runner.step() == 0 && !o.joining &&
+        if (bus.role() != Role::monitor && runner.step() == 0 && !o.joining &&
             now - started < std::chrono::duration<double>(o.startup_seconds)) {
           for (core::AgentId a : runner.waiting_for()) {
             if (!bus.heard_from(a)) unheard.push_back(a);
