@@ -105,6 +105,10 @@ flockmap_add_dds_test(dds_short_pause short_pause.sh 27)
 # each agent's lead over it against its hops from it (docs/LOCALITY.md, "How far a stall
 # spreads"), then the run byte-identical to sim's.
 flockmap_add_dds_test(dds_stall_local stall_local.sh 31)
+# Its own waits add up to more than the default 300 s (150 steps within 240 s, the 15 s pause,
+# the rest within 240 s): on a loaded machine ctest killed it at 300 s without a word (once, in
+# a whole-suite run; 109 s alone minutes later), before its own limits could say what was slow.
+set_tests_properties(dds_stall_local PROPERTIES TIMEOUT 600)
 flockmap_add_dds_test(dds_join_running join_running.sh 18)
 flockmap_add_dds_test(dds_config_refused config_refused.sh 19)
 flockmap_add_dds_test(dds_kill_leader kill_leader.sh 20)

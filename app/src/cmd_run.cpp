@@ -589,7 +589,8 @@ int run_swarm(const RunOptions& given) {
   // agents.max_speed; member poses an agent went on without (local waiting), of all.
   // And the members an agent went on without that then answered and stayed
   // (AgentRunner::went_without): the run is not the lock-step one, though no one was lost.
-  std::uint64_t clamps = 0, not_waited = 0, member_poses = 0;
+  // And the peers the agents timed out on (the monitor's own are dds_timeouts).
+  std::uint64_t clamps = 0, not_waited = 0, member_poses = 0, agent_timeouts = 0;
   nlohmann::json without = nlohmann::json::array();
   auto add = [](const nlohmann::json& st, const char* key, std::uint64_t& sum) {
     if (st.is_object() && st.contains(key) && st[key].is_number_unsigned()) {
@@ -601,6 +602,7 @@ int run_swarm(const RunOptions& given) {
     add(st, "speed_clamps", clamps);
     add(st, "poses_not_waited_for", not_waited);
     add(st, "member_poses", member_poses);
+    add(st, "timeouts", agent_timeouts);
     if (st.is_object() && st.contains("went_without") && st["went_without"].is_array()) {
       for (const auto& w : st["went_without"]) {
         if (w.is_object() && w.contains("agent") && w["agent"].is_number_integer() &&
@@ -611,6 +613,7 @@ int run_swarm(const RunOptions& given) {
     }
   }
   m["went_without"] = without;
+  m["agent_timeouts"] = agent_timeouts;
   m["speed_clamps"] = clamps;
   m["poses_not_waited_for"] = not_waited;
   m["member_poses"] = member_poses;
@@ -648,7 +651,8 @@ int run_swarm(const RunOptions& given) {
     for (const auto& w : without) {
       std::cout << fmt::format(
           "  agent {} went on without agent {} at step {} (it timed out on it, and the other "
-          "answered again): this run is not the lock-step one, and its map not flockmap sim's\n",
+          "answered again): if they were neighbours then, this run is not the lock-step one, "
+          "and its map not flockmap sim's\n",
           w["agent"].get<int>(), w["without"].get<int>(), w["step"].get<long long>());
     }
     if (leader_restarts > 0) {

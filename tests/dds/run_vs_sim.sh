@@ -22,6 +22,8 @@ check "no agent was lost (metrics.json)" test "$(json "$work/run/metrics.json" "
 check "the summary says no agent was lost" grep -q "no agent was lost" "$work/run.out"
 check "no agent went on without a member it kept (metrics.json went_without)" \
   test "$(json "$work/run/metrics.json" "len(m['went_without'])")" = 0
+check "no agent timed out on a peer (metrics.json agent_timeouts)" \
+  test "$(json "$work/run/metrics.json" "m['agent_timeouts']")" = 0
 # Local waiting: the agents went on without member poses that could not be their neighbours'
 # (and the files above are the lock-step's all the same).
 read -r not_waited member_poses < <(json "$work/run/metrics.json" "f\"{m['poses_not_waited_for']} {m['member_poses']}\"")

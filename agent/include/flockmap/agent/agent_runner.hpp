@@ -85,7 +85,8 @@ class AgentRunner {
   /// A member this agent suspected and went on without (a step, or the rest of a step's
   /// rounds), whose leave it then took back because the member answered again before the
   /// leave went out: the swarm keeps it, but this agent's step `step` was computed without
-  /// it, so the run is no longer the lock-step one (nor bit-identical to `flockmap sim`).
+  /// it, so if the two were neighbours then, the run is no longer the lock-step one (nor
+  /// bit-identical to `flockmap sim`).
   /// No one else can know of it; the run's results must say so (flockmap run sums these).
   struct WentWithout {
     core::AgentId agent = 0;
