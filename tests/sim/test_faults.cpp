@@ -481,8 +481,8 @@ TEST_CASE("a peer only late past the detector: gone on without, kept, and the ru
   // 30 passes, longer than the detector's 20: each times out on the other, goes on without
   // it, and proposes that it leave; the held samples then come, and each takes its proposal
   // back before it went out (a peer that answered again). Over DDS this is a peer timeout on
-  // a peer that was only late (measured: 50 agents on 2 cores, a pose of step 0 that came
-  // 32 s after it was sent, the timeout being 30 s). The swarm loses no one, but the two
+  // a peer that was only late (measured: 50 agents on 2 cores, poses of step 0 that came
+  // 0.3 to 8.5 s after the 30 s timeout on them had fired). The swarm loses no one, but the two
   // computed a step without each other: the map is not the lock-step one, and the run must
   // say so (went_without), not pass for a fault-free run.
   const Outcome o = run(s, {link(sim::Fault::Kind::delay, 2, 3, 1000, 3, 30)});

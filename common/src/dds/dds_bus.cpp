@@ -349,10 +349,7 @@ void DdsBus::reopen(const std::string& why) {
   peers_.forget_liveliness();  // as the old participant's readers saw it
   paused_for_.store(0.0, std::memory_order_release);
   if (had_map && !map_read_) add_map_reader();
-  if (ring_.placed()) {
-    const protocol::Tile tile = ring_.writer_tile();
-    impl_->move_tiles(&tile, &ring_.reader_tiles());
-  }
+  if (ring_.placed()) move_to_ring();
   // The scenario announcement (transient-local) went with the old participant's writer: a
   // process that comes later (a restarted monitor) checks its scenario against the leader's.
   if (config_yaml_) publish_config(*config_yaml_);
@@ -591,6 +588,10 @@ void DdsBus::post(const char* topic, const Msg& m, bool self_read) {
 void DdsBus::place(core::Vec2 q) {
   if (role_ != Role::agent || !limits_.locality.enabled() || ring_.placed()) return;
   ring_.update(q);
+  move_to_ring();
+}
+
+void DdsBus::move_to_ring() {
   const protocol::Tile tile = ring_.writer_tile();
   impl_->move_tiles(&tile, &ring_.reader_tiles());
 }

@@ -207,6 +207,8 @@ class DdsBus final : public protocol::Bus {
   void keep_to_resend(core::Step step, const char* topic, const Msg& m);
   /// Sends the poses since the last track (track_) as one track.
   void send_track();
+  /// Puts the tile endpoints where ring_ (placed) says: its writer tile and reader tiles.
+  void move_to_ring();
   void add_map_reader();
   /// Creates the participant and every reader and writer of this role (the constructor;
   /// reopen()).

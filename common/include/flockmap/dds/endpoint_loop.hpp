@@ -217,28 +217,30 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           leader_gone = false;
         }
         const auto now = clock::now();
+        const bool timed_out =
+            now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds);
         // The start-up ends once every participant has been seen, but their endpoints are
-        // matched after that, each way on its own (measured, 50 agents on 2 cores: up to
-        // 40 s after the last participant was seen), and the poses of step 0 come only once
-        // both ways are. An agent that has sent us nothing yet is not silent but still being
-        // discovered: at step 0 an agent or the leader gives it the start-up's time again,
-        // then the rules below (one that died is suspected by its lease, and not waited for;
-        // measured, the leader timed out on an agent at step 0 in 1 of 3 runs without this).
-        // The monitor waits for a suspect anyway, until the swarm agrees it left.
+        // matched after that, each way on its own (measured, 50 agents on 2 cores: an agent's
+        // beacon writer was matched with every reader 6 to 42 s after its start-up ended),
+        // and the poses of step 0 come only once both ways are. An agent that has sent us
+        // nothing yet is not silent but still being discovered: at step 0 an agent or the
+        // leader gives it the start-up's time again, then the rules below (one that died is
+        // suspected by its lease, and not waited for; measured, the leader timed out on an
+        // agent at step 0 in 1 of 3 runs without this). The monitor waits for a suspect
+        // anyway, until the swarm agrees it left.
         std::vector<core::AgentId> unheard;
-        if (bus.role() != Role::monitor && runner.step() == 0 && !o.joining &&
+        if (timed_out && bus.role() != Role::monitor && runner.step() == 0 && !o.joining &&
             now - started < std::chrono::duration<double>(o.startup_seconds)) {
           for (core::AgentId a : runner.waiting_for()) {
             if (!bus.heard_from(a)) unheard.push_back(a);
           }
         }
-        if (!unheard.empty() &&
-            now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
+        if (!unheard.empty()) {
           spdlog::warn("step 0: nothing yet from agents {} (their endpoints are still being "
                        "discovered); waiting on",
                        joined(unheard));
           last_progress = now;
-        } else if (now - last_progress > std::chrono::duration<double>(o.peer_timeout_seconds)) {
+        } else if (timed_out) {
           if (o.describe) spdlog::warn("no progress for {} s: {}", o.peer_timeout_seconds, o.describe());
           // Only the ones furthest behind: the others are most likely waiting on them, and
           // dropping them too would take the whole swarm apart. If everyone we wait for
