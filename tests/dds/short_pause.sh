@@ -25,4 +25,10 @@ check "trajectories.csv is byte-identical too" cmp "$work/run/trajectories.csv" 
 check "series.csv is byte-identical too" cmp "$work/run/series.csv" "$work/sim/series.csv"
 check "the paused agent kept its participant" \
   bash -c "! grep -q 'making its participant anew' '$work/run/logs/agent-$victim.log'"
+# Over shared memory, a port whose listener has not run for Fast DDS's health-check time is
+# taken for a dead process's: its senders mark it broken, and the next to open it deletes it.
+# flockmap sets that time to the lease (participant.cpp); with Fast DDS's 1 s, this pause
+# had the paused agent's ports marked broken.
+check "no process took the paused agent's shared-memory ports for broken" \
+  bash -c "! grep -h 'marked as not ok\|NOT Healthy' '$work/run/logs/'*.log"
 finish

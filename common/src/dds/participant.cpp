@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <climits>
@@ -338,6 +339,17 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       participant_id = fresh_participant_id(o.domain, "/dev/shm");
       auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
       if (o.shm_segment_size > 0) shm->segment_size(o.shm_segment_size);
+      // A port whose listener has not run for this long is taken for a dead process's: its
+      // senders mark it broken and never write to it again, and the next one to open it
+      // deletes it and makes it anew under its live owner. Fast DDS's 1 s is shorter than a
+      // starved process waits for the CPU: measured, 100 agents on 2 cores (load 85 to 125),
+      // 24 s in an agent found the leader's port "NOT Healthy" and removed it, and in the
+      // minutes after, 1,118 sends to ports marked broken failed and 6 agents aborted (a
+      // boost interprocess mutex timeout thrown inside Fast DDS). A dead peer is the lease's
+      // to find, not the port's: the lease, at most 10 s (a sender that opens a port waits
+      // up to a third of this for its listener's sign of life).
+      shm->healthy_check_timeout_ms(static_cast<std::uint32_t>(
+          std::clamp(o.lease_seconds * 1000.0, 1000.0, 10000.0)));
       qos.transport().user_transports.push_back(shm);
     }
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
