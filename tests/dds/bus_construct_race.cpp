@@ -58,7 +58,12 @@ class Peer {
     participant_ = fdd::create_participant(o, "flockmap-race-peer", nullptr);
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     if (publisher_ == nullptr) throw std::runtime_error("no publisher");
-    config_ = writer(fdd::kConfigTopic, new wire::ProcessConfigPubSubType());
+    // The leader's config is read in the leader's partition only; a forger picks it too.
+    fdds::PublisherQos leaders = fdds::PUBLISHER_QOS_DEFAULT;
+    leaders.partition().push_back(fdd::participant_name(fdd::Role::leader).c_str());
+    config_publisher_ = participant_->create_publisher(leaders);
+    if (config_publisher_ == nullptr) throw std::runtime_error("no publisher");
+    config_ = writer(fdd::kConfigTopic, new wire::ProcessConfigPubSubType(), config_publisher_);
     pose_ = writer(fdd::kPoseTopic, new wire::PosePubSubType());
     iterate_ = writer(fdd::kConsensusTopic, new wire::IteratePubSubType());
     role_ = writer(fdd::kRoleTopic, new wire::RoleAnnouncementPubSubType());
@@ -74,7 +79,9 @@ class Peer {
   long long written() const { return written_; }
 
  private:
-  fdds::DataWriter* writer(const char* topic, fdds::TopicDataType* type) {
+  fdds::DataWriter* writer(const char* topic, fdds::TopicDataType* type,
+                           fdds::Publisher* publisher = nullptr) {
+    if (publisher == nullptr) publisher = publisher_;
     fdds::TypeSupport t(type);
     t->auto_fill_type_object(FLOCKMAP_TYPE_OBJECTS != 0);  // as the bus does
     t.register_type(participant_);
@@ -84,7 +91,7 @@ class Peer {
     q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
     q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = 4;
-    fdds::DataWriter* w = tp == nullptr ? nullptr : publisher_->create_datawriter(tp, q);
+    fdds::DataWriter* w = tp == nullptr ? nullptr : publisher->create_datawriter(tp, q);
     if (w == nullptr) throw std::runtime_error(std::string("no writer for ") + topic);
     return w;
   }
@@ -118,6 +125,7 @@ class Peer {
 
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
+  fdds::Publisher* config_publisher_ = nullptr;
   fdds::DataWriter* config_ = nullptr;
   fdds::DataWriter* pose_ = nullptr;
   fdds::DataWriter* iterate_ = nullptr;

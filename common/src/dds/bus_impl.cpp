@@ -218,11 +218,29 @@ fdds::Topic* DdsBus::Impl::topic(const std::string& name) {
   return t;
 }
 
-void DdsBus::Impl::add_writer(const std::string& topic_name) {
+void DdsBus::Impl::add_writer(const std::string& topic_name, fdds::Publisher* publisher) {
+  if (publisher == nullptr) publisher = publisher_;
   fdds::DataWriter* w =
-      publisher_->create_datawriter(topics_.at(topic_name), writer_qos_of(topic_name));
+      publisher->create_datawriter(topics_.at(topic_name), writer_qos_of(topic_name));
   if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
   writers_[topic_name] = w;
+}
+
+fdds::Publisher* DdsBus::Impl::own_publisher() {
+  if (secure_) return publisher_;
+  fdds::PublisherQos q = fdds::PUBLISHER_QOS_DEFAULT;
+  q.partition().push_back(own_name_.c_str());
+  fdds::Publisher* p = participant_->create_publisher(q);
+  if (p == nullptr) throw std::runtime_error("could not create the DDS publisher of " + own_name_);
+  return p;
+}
+
+fdds::Subscriber* DdsBus::Impl::leader_subscriber() {
+  fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
+  q.partition().push_back(participant_name(Role::leader).c_str());
+  fdds::Subscriber* s = participant_->create_subscriber(q);
+  if (s == nullptr) throw std::runtime_error("could not create the DDS subscriber of the leader's partition");
+  return s;
 }
 
 namespace {

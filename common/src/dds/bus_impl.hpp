@@ -327,7 +327,13 @@ class DdsBus::Impl {
   template <class Wire>
   void add_reader(const std::string& topic_name, fdds::TopicDescription* description,
                   Convert<Wire> convert, fdds::Subscriber* subscriber = nullptr);
-  void add_writer(const std::string& topic_name);
+  /// A writer of `topic_name` on `publisher` (publisher_ if null).
+  void add_writer(const std::string& topic_name, fdds::Publisher* publisher = nullptr);
+  /// A publisher in the partition of this process's name alone (publisher_ under --secure,
+  /// where every writer is in it already).
+  fdds::Publisher* own_publisher();
+  /// A subscriber that reads only what the leader's own_publisher() writes.
+  fdds::Subscriber* leader_subscriber();
   /// The QoS of a writer of `topic` (its QosPlan, sized from the swarm, and the heartbeat).
   fdds::DataWriterQos writer_qos_of(const std::string& topic) const {
     return writer_qos(qos_plan(topic, bus_.limits_), bus_.limits_.agents, heartbeat_seconds_);

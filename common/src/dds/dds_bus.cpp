@@ -132,10 +132,13 @@ void DdsBus::open() {
             }));
   };
 
-  // Every process of the swarm says which scenario it runs; every one but the leader checks
-  // it against the leader's before step 0 (run_endpoint).
-  if (role != Role::tool) {
-    io.add_writer(kConfigTopic);
+  // Every process of the swarm says which scenario it runs, in the partition of its own name;
+  // every one but the leader reads the leader's alone (partition flockmap-leader) and checks
+  // its own against it before step 0 (run_endpoint). Read from every process, as until
+  // 2026-12-18, the topic matched every pair of processes: N^2 reliable matches, and N^2
+  // scenario texts of 4 kB at start-up, for the one that counts.
+  if (role != Role::tool) io.add_writer(kConfigTopic, io.own_publisher());
+  if (role != Role::tool && role != Role::leader) {
     io.add_reader<wire::ProcessConfig>(
         kConfigTopic, io.topics_.at(kConfigTopic),
         [this](const wire::ProcessConfig& w) -> Delivery {
@@ -151,7 +154,8 @@ void DdsBus::open() {
                     return std::string();
                   },
                   -1};
-        });
+        },
+        io.leader_subscriber());
   }
 
   switch (role) {
