@@ -372,13 +372,14 @@ void DdsBus::Impl::writer_discovered(const frtps::WriterDiscoveryInfo& info) {
 void DdsBus::Impl::liveliness_changed(const frtps::GUID_t& writer, int alive_change,
                                       int not_alive_change) {
   const Sender sender = secure_ ? writer_identity(writer) : sender_of(writer.guidPrefix);
-  if (sender.agent < 0) return;  // no agent's (a tool's, an impostor's)
+  const bool leader = sender.agent < 0 && sender.name == participant_name(Role::leader);
+  if (sender.agent < 0 && !leader) return;  // no agent's nor the leader's (a tool's, an impostor's)
   std::ostringstream key;
   key << writer;
   spdlog::debug("the liveliness of {}'s writer {} changed by {:+d} alive, {:+d} not alive",
                 sender.name, key.str(), alive_change, not_alive_change);
-  bus_.peers_.liveliness_changed(sender.agent, key.str(), alive_change, not_alive_change,
-                                 std::chrono::steady_clock::now());
+  bus_.peers_.liveliness_changed(leader ? PeerTracker::kLeader : sender.agent, key.str(),
+                                 alive_change, not_alive_change, std::chrono::steady_clock::now());
 }
 
 void DdsBus::Impl::on_authentication(const frtps::GuidPrefix_t& prefix, bool ok) {

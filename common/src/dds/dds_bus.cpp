@@ -543,8 +543,10 @@ void DdsBus::keep_running() {
   const auto now = std::chrono::steady_clock::now();
   if (now - last_asserted_ < std::chrono::duration<double>(kRunningAssertEvery)) return;
   last_asserted_ = now;
-  const auto it = impl_->writers_.find(kConsensusTopic);
-  if (it != impl_->writers_.end()) it->second->assert_liveliness();
+  for (const char* topic : {kConsensusTopic, kLeaderTopic, kLeaderStateTopic}) {
+    const auto it = impl_->writers_.find(topic);
+    if (it != impl_->writers_.end()) it->second->assert_liveliness();
+  }
 }
 
 void DdsBus::declare_lost(core::AgentId a, const std::string& reason) {

@@ -124,8 +124,12 @@ class DdsBus final : public protocol::Bus {
   PeerTracker::Running running(core::AgentId a) const {
     return peers_.running(a, std::chrono::steady_clock::now());
   }
-  /// Asserts, at most every kRunningAssertEvery, that this process runs (the consensus
-  /// writer's liveliness): called by its loop whether it progresses or waits.
+  /// Whether the leader's process still runs, as its writers' liveliness says: a leader that
+  /// runs and sends nothing is waiting itself (on agents still being discovered, say).
+  PeerTracker::Running leader_running() const { return running(PeerTracker::kLeader); }
+  /// Asserts, at most every kRunningAssertEvery, that this process runs (the liveliness of its
+  /// consensus writer, or the leader's writers): called by its loop whether it progresses or
+  /// waits.
   void keep_running();
 
   /// Suspects agent `a` (a timeout decided it) until it is heard from again.

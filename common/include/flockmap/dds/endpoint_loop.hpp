@@ -344,8 +344,18 @@ LoopResult run_endpoint(Runner& runner, DdsBus& bus, int agents, const LoopOptio
           }
           // Waiting for no agent: for the leader (an agent or the monitor), or for the monitor
           // to catch up (the leader). Neither has left (that is checked above); give a slow
-          // one a few periods, a silent one no more.
-          if (waiting.empty() && ++silent_periods > 3) {
+          // one a few periods, a silent one no more. A leader whose process runs is waiting
+          // itself, and its own waits are bounded: wait on (measured, 100 agents on 2 cores,
+          // the leader's step 0 took 3.4 minutes of discovery, and the monitor had stopped
+          // after 2.5, "the leader was lost", while the leader ran).
+          const bool leader_waits = waiting.empty() && bus.role() != Role::leader &&
+                                    bus.leader_running() == PeerTracker::Running::yes;
+          if (leader_waits) {
+            silent_periods = 0;
+            spdlog::warn("step {}: nothing from the leader for {} s, but its process runs: it "
+                         "is waiting too; waiting on",
+                         runner.step(), o.peer_timeout_seconds);
+          } else if (waiting.empty() && ++silent_periods > 3) {
             return bus.role() == Role::leader ? LoopResult::monitor_lost : LoopResult::leader_lost;
           }
           if (!waiting.empty()) silent_periods = 0;

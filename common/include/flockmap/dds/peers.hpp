@@ -62,6 +62,9 @@ class PeerTracker {
   /// hung, paused, or cut off from us), `unknown` otherwise (none matched, or none asserted
   /// since it was matched: a writer that just came into our tiles).
   enum class Running { unknown, yes, stopped };
+  /// The key running() and liveliness_changed() take for the leader's process (its writers of
+  /// the leader topics), which has no agent id.
+  static constexpr core::AgentId kLeader = -2;
   Running running(core::AgentId a, std::chrono::steady_clock::time_point now) const;
   /// The liveliness of `writer` (any key unique to it), one of agent `a`'s, changed as DDS
   /// reports it: `alive_change` and `not_alive_change` are the status's deltas for that writer

@@ -49,7 +49,8 @@ struct QosPlan {
   bool asserted = false;
 };
 
-/// The consensus writer's liveliness lease (QosPlan::asserted), the same in every process (a
+/// The liveliness lease of the consensus writer and the leader's writers (QosPlan::asserted),
+/// the same in every process (a
 /// reader matches only a writer whose lease is no longer than its own), and how often a
 /// running process asserts it: a process that stopped is seen so within 5 s, one that runs
 /// but was not scheduled for 4 s is not.
@@ -78,9 +79,11 @@ inline QosPlan qos_plan(const std::string& topic, const Limits& l) {
     // yet acknowledged).
     p.depth = 2 * leader_lookahead(l) + 8;
     p.writer_instances = l.agents;
+    p.asserted = true;  // an agent that waits for the leader tells one that runs
   } else if (topic == kLeaderStateTopic) {
     p.depth = monitor_lag(l) + 24;
     p.reader_instances = 1;
+    p.asserted = true;  // the monitor tells a leader that waits from one that stopped
   } else if (topic == kMeasurementTopic || topic == kEstimateTopic) {
     // A restarted monitor reads again what came after its checkpoint, the step of its last
     // published map, which the swarm is at most monitor_lag() steps ahead of.
