@@ -83,10 +83,12 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
                  "DDS Security with the certificates in DIR (scripts/make-certs.sh); flockmap "
                  "run also takes auto: a throwaway set for this run");
   app.add_option("--timeout", o.peer_timeout,
-                 "seconds a peer we wait for may stay silent before it is dropped")
+                 "seconds a peer we wait for may stay silent before it is dropped; default 30, "
+                 "30 (N/50)^2 for N > 50 agents")
       ->check(CLI::Range(0.1, 86400.0));
   app.add_option("--startup-timeout", o.startup_timeout,
-                 "seconds to wait for the whole swarm to appear")
+                 "seconds to wait for the whole swarm to appear; default 60, 60 (N/50)^2 for "
+                 "N > 50 agents")
       ->check(CLI::Range(0.1, 86400.0));
   app.add_option("--lease", o.lease,
                  "DDS participant lease in seconds (a dead peer is noticed after it); default 4, "
@@ -100,6 +102,22 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
 }
 
 double default_lease_seconds(int agents) { return std::max(4.0, agents / 5.0); }
+
+namespace {
+double discovery_scale(int agents) {
+  const double n = std::max(1.0, agents / 50.0);
+  return n * n;
+}
+}  // namespace
+
+double default_peer_timeout(int agents) { return 30.0 * discovery_scale(agents); }
+double default_startup_timeout(int agents) { return 60.0 * discovery_scale(agents); }
+double peer_timeout_of(const DdsCliOptions& o, int agents) {
+  return o.peer_timeout > 0.0 ? o.peer_timeout : default_peer_timeout(agents);
+}
+double startup_timeout_of(const DdsCliOptions& o, int agents) {
+  return o.startup_timeout > 0.0 ? o.startup_timeout : default_startup_timeout(agents);
+}
 
 double default_heartbeat_ms(int agents) { return agents > 10 ? 100.0 : 20.0; }
 
@@ -118,7 +136,7 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
     rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
   }
   d.participants = s.agents.count + 3;
-  d.network_wait_seconds = o.startup_timeout;
+  d.network_wait_seconds = startup_timeout_of(o, s.agents.count);
   // Room in each shared-memory segment for a round of every agent's iterates.
   const double bytes = 2.0 * s.agents.count * s.make_grid().size() * 32.0;
   d.shm_segment_size = static_cast<std::uint32_t>(std::min(64.0e6, std::max(2.0e6, bytes)));
@@ -150,10 +168,11 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
 }
 
 std::vector<std::string> dds_arguments(const DdsCliOptions& o) {
-  std::vector<std::string> a = {"--profile",         o.profile,
-                                "--domain",          std::to_string(o.domain),
-                                "--timeout",         std::to_string(o.peer_timeout),
-                                "--startup-timeout", std::to_string(o.startup_timeout)};
+  std::vector<std::string> a = {"--profile", o.profile, "--domain", std::to_string(o.domain)};
+  if (o.peer_timeout > 0.0) a.insert(a.end(), {"--timeout", std::to_string(o.peer_timeout)});
+  if (o.startup_timeout > 0.0) {
+    a.insert(a.end(), {"--startup-timeout", std::to_string(o.startup_timeout)});
+  }
   if (o.lease > 0.0) a.insert(a.end(), {"--lease", std::to_string(o.lease)});
   if (o.heartbeat_ms > 0.0) a.insert(a.end(), {"--heartbeat", std::to_string(o.heartbeat_ms)});
   if (!o.peers.empty()) a.insert(a.end(), {"--peers", o.peers});

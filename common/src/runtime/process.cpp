@@ -79,8 +79,8 @@ void init_logging(const std::string& name) {
 ProcessContext make_context(const ScenarioOptions& so, const DdsCliOptions& dso) {
   ProcessContext c{resolve_scenario(so), {}, {}, {}};
   c.dds = to_dds_options(dso, c.scenario);
-  c.loop.peer_timeout_seconds = dso.peer_timeout;
-  c.loop.startup_seconds = dso.startup_timeout;
+  c.loop.peer_timeout_seconds = peer_timeout_of(dso, c.scenario.agents.count);
+  c.loop.startup_seconds = startup_timeout_of(dso, c.scenario.agents.count);
   c.loop.scenario_yaml = scenario::to_yaml(c.scenario);
   c.dds.scenario_hash = dds::scenario_hash(c.loop.scenario_yaml);
   c.limits = limits_of(c.scenario);

@@ -38,8 +38,8 @@ struct DdsCliOptions {
   std::string peers;  ///< comma-separated
   std::string server;
   int domain = 0;
-  double peer_timeout = 30.0;
-  double startup_timeout = 60.0;
+  double peer_timeout = 0.0;     ///< --timeout; 0: default_peer_timeout(agents)
+  double startup_timeout = 0.0;  ///< --startup-timeout; 0: default_startup_timeout(agents)
   double lease = 0.0;  ///< 0: default_lease_seconds(agents)
   double heartbeat_ms = 0.0;  ///< --heartbeat; 0: default_heartbeat_ms(agents)
   /// --secure DIR: DDS Security with the certificate set in DIR (docs/SECURITY.md); empty:
@@ -58,6 +58,19 @@ dds::DdsOptions to_dds_options(const DdsCliOptions& o, const scenario::Scenario&
 /// with 4 s, one or two false "lease expired" drops in most 50-agent runs on a busy machine);
 /// a killed peer is noticed after it.
 double default_lease_seconds(int agents);
+
+/// The peer timeout and the start-up's unless --timeout and --startup-timeout say otherwise:
+/// 30 s and 60 s up to 50 agents, and as (N/50)^2 times that above, as discovery grows: every
+/// process of one computer discovers every other (N^2 participant pairs and their endpoint
+/// matches). Measured on 2 cores: 50 agents start in about a minute; at 100 the leader's
+/// step 0 came 3.4 minutes after the start, some agents' readers were matched with the
+/// informed agents' writers later still, and with 30 s and 60 s agents stopped at step 0
+/// ("the leader was lost") while every process ran. 100 agents: 120 s and 240 s.
+double default_peer_timeout(int agents);
+double default_startup_timeout(int agents);
+/// --timeout and --startup-timeout as given, or their defaults for `agents`.
+double peer_timeout_of(const DdsCliOptions& o, int agents);
+double startup_timeout_of(const DdsCliOptions& o, int agents);
 
 /// The heartbeat period unless --heartbeat says otherwise: 20 ms up to 10 agents, 100 ms
 /// above. Each sample carries a heartbeat of its own, so the period only paces repairs and
