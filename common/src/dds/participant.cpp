@@ -341,10 +341,10 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       if (o.shm_segment_size > 0) shm->segment_size(o.shm_segment_size);
       // A port whose listener has not run for this long is taken for a dead process's: its
       // senders mark it broken and never write to it again, and the next one to open it
-      // deletes it and makes it anew under its live owner. Fast DDS's 1 s is shorter than a
+      // deletes it and makes it anew, while its owner listens on the old one. 1 s (Fast DDS) is less than a
       // starved process waits for the CPU: measured, 100 agents on 2 cores (load 85 to 125),
       // 24 s in an agent found the leader's port "NOT Healthy" and removed it, and in the
-      // minutes after, 1,118 sends to ports marked broken failed and 6 agents aborted (a
+      // minutes after, 1,039 sends to ports marked broken failed and 6 agents aborted (a
       // boost interprocess mutex timeout thrown inside Fast DDS). A dead peer is the lease's
       // to find, not the port's: the lease, at most 10 s (a sender that opens a port waits
       // up to a third of this for its listener's sign of life).
