@@ -341,13 +341,13 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
       if (o.shm_segment_size > 0) shm->segment_size(o.shm_segment_size);
       // A port whose listener has not run for this long is taken for a dead process's: its
       // senders mark it broken and never write to it again, and the next one to open it
-      // deletes it and makes it anew, while its owner listens on the old one. 1 s (Fast DDS) is less than a
-      // starved process waits for the CPU: measured, 100 agents on 2 cores (load 85 to 125),
-      // 24 s in an agent found the leader's port "NOT Healthy" and removed it, and in the
-      // minutes after, 1,039 sends to ports marked broken failed and 6 agents aborted (a
-      // boost interprocess mutex timeout thrown inside Fast DDS). A dead peer is the lease's
-      // to find, not the port's: the lease, at most 10 s (a sender that opens a port waits
-      // up to a third of this for its listener's sign of life).
+      // deletes it and makes it anew, while its owner listens on the old one. Fast DDS's 1 s
+      // is less than a starved process waits for the CPU: measured, 100 agents on 2 cores
+      // (load 85 to 125), 24 s in an agent found the leader's port "NOT Healthy" and removed
+      // it, and in the minutes after, 1,039 sends to ports marked broken failed and 6 agents
+      // aborted (a boost interprocess mutex timeout thrown inside Fast DDS). A dead peer is
+      // the lease's to find, not the port's: the lease, at most 10 s (a sender that opens a
+      // port waits up to a third of this for its listener's sign of life).
       shm->healthy_check_timeout_ms(static_cast<std::uint32_t>(
           std::clamp(o.lease_seconds * 1000.0, 1000.0, 10000.0)));
       qos.transport().user_transports.push_back(shm);
