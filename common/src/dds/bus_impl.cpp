@@ -239,7 +239,9 @@ fdds::Subscriber* DdsBus::Impl::leader_subscriber() {
   fdds::SubscriberQos q = fdds::SUBSCRIBER_QOS_DEFAULT;
   q.partition().push_back(participant_name(Role::leader).c_str());
   fdds::Subscriber* s = participant_->create_subscriber(q);
-  if (s == nullptr) throw std::runtime_error("could not create the DDS subscriber of the leader's partition");
+  if (s == nullptr) {
+    throw std::runtime_error("could not create the DDS subscriber of the leader's partition");
+  }
   return s;
 }
 
