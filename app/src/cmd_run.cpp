@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
@@ -157,8 +158,9 @@ void stop_all(std::vector<Child>& children, std::chrono::milliseconds grace) {
 
 // Fast DDS's shared-memory files that no live process maps and that appeared since `since`:
 // left by this run's processes (a killed peer leaves its own files, and the ports it had open
-// keep their files after their owners leave). Files of other swarms are mapped by their
-// processes, or older than this run, and are left alone.
+// keep their files after their owners leave), and the claims of participant ids that no live
+// process holds. Files of other swarms are mapped by their processes, or older than this run,
+// and are left alone.
 void remove_stale_shm_files(std::filesystem::file_time_type since) {
   // A mapping is named by device and inode: another mount namespace may have a /dev/shm file
   // of the same name (another swarm in another network namespace on the same domain).
@@ -181,6 +183,17 @@ void remove_stale_shm_files(std::filesystem::file_time_type since) {
   }
   for (const auto& f : fs::directory_iterator("/dev/shm", ec)) {
     const std::string name = f.path().filename().string();
+    if (name.rfind("flockmap_claim_", 0) == 0) {
+      // A participant id's claim (dds::fresh_participant_id): locked while its process lives.
+      const int fd = ::open(f.path().c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+        std::error_code remove_ec;
+        fs::remove(f.path(), remove_ec);
+      }
+      ::close(fd);
+      continue;
+    }
     if (name.rfind("fastrtps_", 0) != 0 && name.rfind("sem.fastrtps_", 0) != 0) continue;
     struct stat st {};
     if (stat(f.path().c_str(), &st) != 0) continue;

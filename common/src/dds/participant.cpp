@@ -1,8 +1,10 @@
 #include "flockmap/dds/participant.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <poll.h>
 #include <sys/eventfd.h>
+#include <sys/file.h>
 #include <sys/inotify.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -18,6 +20,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -192,7 +195,35 @@ int fresh_participant_id(int domain, const std::string& shm_dir) {
       std::error_code ec;
       if (std::filesystem::exists(std::filesystem::path(shm_dir) / f, ec)) used = true;
     }
-    if (!used) return id;
+    if (used) continue;
+    // Processes started together look before any has made its port, and would all take the
+    // same id (Fast DDS then moves the later ones' ports up, onto the ports of the ids the
+    // processes after them take: 9 "Failed init_port" errors and a port reset as a zombie
+    // while its process was starting, in 100-agent starts here). So an id is also claimed:
+    // an exclusive lock on a file of its own, held for the life of the process; the kernel
+    // lets go of it when the process dies, whatever way, and the port's files then keep the
+    // id from being taken again until they are cleaned up.
+    const std::string claim = (std::filesystem::path(shm_dir) / ("flockmap_claim_port" + port)).string();
+    const int fd = ::open(claim.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      spdlog::warn("cannot claim DDS participant id {} ({}: {}); taking it unclaimed", id, claim,
+                   std::strerror(errno));
+      return id;
+    }
+    // Taken if a live process holds the lock, or if the file was removed (by `flockmap run`'s
+    // clean-up) between the open and the lock: then the lock is on a file no one else sees.
+    struct stat held_file {}, named_file {};
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0 || ::fstat(fd, &held_file) != 0 ||
+        ::stat(claim.c_str(), &named_file) != 0 || held_file.st_ino != named_file.st_ino ||
+        held_file.st_dev != named_file.st_dev) {
+      ::close(fd);
+      continue;
+    }
+    static std::mutex held_mutex;
+    static std::vector<int> held;  // never closed: the claim lasts as long as the process
+    std::lock_guard<std::mutex> lock(held_mutex);
+    held.push_back(fd);
+    return id;
   }
   return -1;
 }

@@ -80,10 +80,12 @@ eprosima::fastdds::dds::DomainParticipant* create_participant(
     const DdsOptions& o, const std::string& name,
     eprosima::fastdds::dds::DomainParticipantListener* listener);
 
-/// The lowest Fast DDS participant id of `domain` whose shared-memory port has left no file
-/// in `shm_dir` (no live process holds it, and none that died did), or -1 if there is none.
-/// A port a dead process held is never taken again while its files stay (see
-/// create_participant, profile localhost).
+/// Claims the lowest Fast DDS participant id of `domain` whose shared-memory port has left no
+/// file in `shm_dir` (no live process holds it, and none that died did) and that no live
+/// process has claimed, or returns -1 if there is none. A port a dead process held is never
+/// taken again while its files stay (see create_participant, profile localhost). The claim is
+/// a lock on `shm_dir`/flockmap_claim_portP, held until this process ends: two processes that
+/// ask at once get two ids.
 int fresh_participant_id(int domain, const std::string& shm_dir);
 
 /// Deletes the participant and everything it created.
