@@ -329,6 +329,13 @@ class DdsBus::Impl {
                   Convert<Wire> convert, fdds::Subscriber* subscriber = nullptr);
   /// A writer of `topic_name` on `publisher` (publisher_ if null).
   void add_writer(const std::string& topic_name, fdds::Publisher* publisher = nullptr);
+  /// A writer of `topic_name` on publisher_, made when the first sample is written: for a
+  /// topic that few processes ever write, whose writer, made at start in every one, would be
+  /// matched with every reader (N^2 reliable pairs, each with its heartbeats and
+  /// acknowledgements) to carry nothing.
+  void add_writer_on_first_write(const std::string& topic_name) {
+    on_first_write_.insert(topic_name);
+  }
   /// A publisher in the partition of this process's name alone (publisher_ under --secure,
   /// where every writer is in it already).
   fdds::Publisher* own_publisher();
@@ -359,6 +366,7 @@ class DdsBus::Impl {
   fdds::Subscriber* tile_subscriber_ = nullptr;  ///< with locality: the pose and consensus readers'
   std::map<std::string, fdds::Topic*> topics_;
   std::map<std::string, fdds::DataWriter*> writers_;
+  std::set<std::string> on_first_write_;  ///< topics written through a writer made on demand
   std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners_;
   /// Every reader with what it takes to create it again (renew_endpoints()).
   struct ReaderEntry {
@@ -411,7 +419,11 @@ void DdsBus::Impl::add_reader(const std::string& topic_name, fdds::TopicDescript
 
 template <class Wire>
 void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
-  const auto it = writers_.find(topic);
+  auto it = writers_.find(topic);
+  if (it == writers_.end() && on_first_write_.count(topic) > 0) {
+    add_writer(topic);
+    it = writers_.find(topic);
+  }
   if (it == writers_.end()) throw std::logic_error("this process does not write " + topic);
   // Fast DDS 2.9: write(void*) returns a bool. It fails when the writer cannot take the
   // sample within max_blocking_time, for instance while a reader that died (kill -9) still

@@ -160,9 +160,12 @@ void DdsBus::open() {
 
   switch (role) {
     case Role::agent: {
-      for (const char* t : {kTrackTopic, kRoleTopic, kMeasurementTopic, kEstimateTopic}) {
-        io.add_writer(t);
-      }
+      for (const char* t : {kTrackTopic, kMeasurementTopic, kEstimateTopic}) io.add_writer(t);
+      // Only the agents informed at step 0 and those asking to join announce a role: their
+      // writers alone are made, when they first do. Made at start in every agent, every role
+      // writer was matched with every agent's reader, N^2 reliable pairs carrying nothing
+      // but the announcements of a few.
+      io.add_writer_on_first_write(kRoleTopic);
       // With locality, poses and iterates in the tiles (add_tile_endpoints).
       fdds::Subscriber* tiles = nullptr;
       if (limits_.locality.enabled()) {
