@@ -47,3 +47,12 @@ TEST_CASE("given timeouts win over the defaults, and only given ones are passed 
   const auto at = std::find(args.begin(), args.end(), "--timeout");
   CHECK(std::stod(*(at + 1)) == 7.5);
 }
+
+TEST_CASE("the lease's default: 4 s, N/5 above 20 agents, 10 (N/50)^2 above 50") {
+  CHECK(rt::default_lease_seconds(7) == 4.0);
+  CHECK(rt::default_lease_seconds(20) == 4.0);
+  CHECK(rt::default_lease_seconds(30) == 6.0);
+  CHECK(rt::default_lease_seconds(50) == 10.0);
+  CHECK(rt::default_lease_seconds(100) == 40.0);
+  CHECK(rt::default_lease_seconds(200) == 160.0);
+}

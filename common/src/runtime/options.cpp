@@ -92,7 +92,7 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
       ->check(CLI::Range(0.1, 86400.0));
   app.add_option("--lease", o.lease,
                  "DDS participant lease in seconds (a dead peer is noticed after it); default 4, "
-                 "N/5 for N > 20 agents")
+                 "N/5 for N > 20 agents, 10 (N/50)^2 for N > 50")
       ->check(CLI::Range(0.5, 3600.0));
   app.add_option("--heartbeat", o.heartbeat_ms,
                  "milliseconds between a reliable writer's heartbeats to a reader that has not "
@@ -101,14 +101,22 @@ void add_dds_options(CLI::App& app, DdsCliOptions& o) {
       ->check(CLI::Range(1.0, 10000.0));
 }
 
-double default_lease_seconds(int agents) { return std::max(4.0, agents / 5.0); }
-
 namespace {
 double discovery_scale(int agents) {
   const double n = std::max(1.0, agents / 50.0);
   return n * n;
 }
 }  // namespace
+
+// The lease: 4 s, N/5 above 20 agents; above 50 it grows as discovery does, (N/50)^2: 40 s
+// at 100. With 20 s there, a live agent went unheard for a whole lease 1 to 2 minutes into
+// the start in 3 of 4 runs (2 to 17 leases run out, while every process opens every other's
+// shared-memory port), and after 6 of those 16 drops the two agents exchanged none of the
+// samples they waited for until a timeout (docs/LOCALITY.md, "100 agent processes, 300
+// steps"); with 40 s, none ran out at start-up in the run made so.
+double default_lease_seconds(int agents) {
+  return std::max(4.0, std::min(agents, 50) / 5.0 * discovery_scale(agents));
+}
 
 double default_peer_timeout(int agents) { return 30.0 * discovery_scale(agents); }
 double default_startup_timeout(int agents) { return 60.0 * discovery_scale(agents); }
