@@ -111,9 +111,9 @@ double discovery_scale(int agents) {
 // The lease: 4 s, N/5 above 20 agents; above 50 it grows as discovery does, (N/50)^2: 40 s
 // at 100. With 20 s there, a live agent went unheard for a whole lease 1 to 2 minutes into
 // the start in 3 of 4 runs (2 to 17 leases run out, while every process opens every other's
-// shared-memory port), and after 6 of those 16 drops the two agents exchanged none of the
-// samples they waited for until a timeout (docs/LOCALITY.md, "100 agent processes, 300
-// steps"); with 40 s, none ran out at start-up in the run made so.
+// shared-memory port), and in 6 of the 15 pairs with such a drop the two agents exchanged
+// none of the samples they waited for until a timeout (docs/LOCALITY.md, "100 agent
+// processes, 300 steps"); with 40 s, none ran out at start-up in either of two runs.
 double default_lease_seconds(int agents) {
   return std::max(4.0, std::min(agents, 50) / 5.0 * discovery_scale(agents));
 }
