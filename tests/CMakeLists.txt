@@ -102,6 +102,10 @@ flockmap_add_dds_test(dds_deaf_agent deaf_agent.sh 28)
 # A pause shorter than the lease (4 s, lease 6 s): nothing changes, the map is sim's, the agent
 # keeps its participant (docs/MEMBERSHIP.md, "A paused process").
 flockmap_add_dds_test(dds_short_pause short_pause.sh 27)
+# An agent whose participant is wedged (its event thread blocked for good, as in Fast DDS
+# 2.9.1's deadlock, eProsima/Fast-DDS#6502) makes a new one and leaves the old one be: nobody
+# is dropped and the run is sim's, bit for bit (docs/MEMBERSHIP.md, "A wedged participant").
+flockmap_add_dds_test(dds_wedged_participant wedged_participant.sh 29)
 # A stall stays local over DDS: 50 agents, the one at the flock's edge paused 15 s (lease 40 s);
 # each agent's lead over it against its hops from it (docs/LOCALITY.md, "How far a stall
 # spreads"), then the run byte-identical to sim's.

@@ -34,6 +34,27 @@ TEST_CASE("the first participant keeps a name; a second waits and takes over whe
   CHECK_FALSE(last.taken_over);  // no one left to speak for it
 }
 
+TEST_CASE("a take-over says whether the new participant is of the same process") {
+  // GUID prefix: vendor (2 bytes), host (2), process (4), then the participant's own.
+  auto of = [](unsigned char process, unsigned char participant) {
+    NameBinding::Prefix p;
+    p.value[4] = process;
+    p.value[8] = participant;
+    return p;
+  };
+  NameBinding names;
+  const auto t0 = NameBinding::Clock::now();
+  names.discovered("flockmap-agent-2", of(7, 0), 2, t0);
+  names.discovered("flockmap-agent-2", of(7, 1), 2, t0);  // made anew by process 7
+  const auto anew = names.left("flockmap-agent-2", of(7, 0), 2);
+  CHECK(anew.taken_over);
+  CHECK(anew.same_process);
+  names.discovered("flockmap-agent-2", of(9, 0), 2, t0);  // another process: a restart
+  const auto restart = names.left("flockmap-agent-2", of(7, 1), 2);
+  CHECK(restart.taken_over);
+  CHECK_FALSE(restart.same_process);
+}
+
 TEST_CASE("a waiting participant that goes first changes nothing") {
   NameBinding names;
   const auto t0 = NameBinding::Clock::now();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -185,6 +186,14 @@ DdsBus::Impl::Impl(DdsBus& bus, const DdsOptions& options)
 }
 
 DdsBus::Impl::~Impl() {
+  if (mover_ != nullptr) {
+    {
+      std::lock_guard<std::mutex> held(mover_->mutex);
+      mover_->stop = true;
+    }
+    mover_->changed.notify_all();
+    mover_->thread.join();
+  }
   if (participant_ == nullptr) return;  // closed
   // Let what was written reach its readers before the participant goes (the last estimates
   // matter to the monitor), but never wait long for a reader that is gone.
@@ -224,6 +233,56 @@ void DdsBus::Impl::add_writer(const std::string& topic_name, fdds::Publisher* pu
       publisher->create_datawriter(topics_.at(topic_name), writer_qos_of(topic_name));
   if (w == nullptr) throw std::runtime_error("could not create the DDS writer of " + topic_name);
   writers_[topic_name] = w;
+}
+
+void DdsBus::Impl::add_pulse_writer(fdds::Publisher* publisher) {
+  fdds::DataWriterQos qos = writer_qos_of(kConfigTopic);
+  // A reader that asks for no deadline (the default, every vendor's) matches any offered one.
+  qos.deadline().period = eprosima::fastrtps::Duration_t(kPulse);
+  fdds::DataWriter* w = publisher->create_datawriter(topics_.at(kConfigTopic), qos, &pulse_,
+                                                     fdds::StatusMask::offered_deadline_missed());
+  if (w == nullptr)
+    throw std::runtime_error("could not create the DDS writer of " + std::string(kConfigTopic));
+  writers_[kConfigTopic] = w;
+}
+
+void DdsBus::Impl::Mover::run() {
+  std::unique_lock<std::mutex> held(mutex);
+  while (true) {
+    changed.wait(held, [this] { return stop || job != nullptr; });
+    if (stop) return;
+    const std::function<void()> next = std::exchange(job, nullptr);
+    held.unlock();
+    std::exception_ptr failed;
+    try {
+      next();
+    } catch (...) {
+      failed = std::current_exception();
+    }
+    held.lock();
+    error = failed;
+    done = true;
+    changed.notify_all();
+  }
+}
+
+bool DdsBus::Impl::bounded(const std::function<void()>& job) {
+  if (mover_ == nullptr) {
+    mover_ = std::make_unique<Mover>();
+    mover_->thread = std::thread([m = mover_.get()] { m->run(); });
+  }
+  Mover& m = *mover_;
+  std::unique_lock<std::mutex> held(m.mutex);
+  m.job = job;
+  m.done = false;
+  m.error = nullptr;
+  m.changed.notify_all();
+  while (!m.done) {
+    if (bus_.wedged()) return false;
+    m.changed.wait_for(held, std::chrono::milliseconds(100));
+  }
+  if (m.error) std::rethrow_exception(std::exchange(m.error, nullptr));
+  return true;
 }
 
 fdds::Publisher* DdsBus::Impl::own_publisher() {
@@ -290,7 +349,19 @@ fdds::Subscriber* DdsBus::Impl::add_tile_endpoints() {
   return tile_subscriber_;
 }
 
-void DdsBus::Impl::move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around) {
+bool DdsBus::Impl::move_tiles(const protocol::Tile* tile,
+                              const std::vector<protocol::Tile>* around) {
+  // Copies: a job left hanging (bounded) may go on after this returns.
+  std::optional<protocol::Tile> to;
+  if (tile != nullptr) to = *tile;
+  std::optional<std::vector<protocol::Tile>> onto;
+  if (around != nullptr) onto = *around;
+  return bounded(
+      [this, to, onto] { move_tiles_now(to ? &*to : nullptr, onto ? &*onto : nullptr); });
+}
+
+void DdsBus::Impl::move_tiles_now(const protocol::Tile* tile,
+                                  const std::vector<protocol::Tile>* around) {
   if (tile != nullptr) {
     fdds::PublisherQos q = tile_publisher_->get_qos();
     q.partition() = partitions(secure_ ? &own_name_ : nullptr, {protocol::partition_of(*tile)});
@@ -311,7 +382,11 @@ void DdsBus::Impl::move_tiles(const protocol::Tile* tile, const std::vector<prot
   }
 }
 
-void DdsBus::Impl::renew_endpoints() {
+bool DdsBus::Impl::renew_endpoints() {
+  return bounded([this] { renew_endpoints_now(); });
+}
+
+void DdsBus::Impl::renew_endpoints_now() {
   // How many peers each endpoint had: the new ones are awaited until they have as many (or
   // 3 s passed), since a peer writer keeps only its last few samples for a reader that
   // matches late, and the swarm runs hundreds of steps a second.
@@ -441,7 +516,9 @@ void DdsBus::Impl::on_participant(const std::string& name, const frtps::GuidPref
     // Under --secure a participant that takes over a name holds that name's certificate: the
     // same process, made anew after a pause (DdsBus::reopen), whose old participant's lease
     // ran out here after the new one was heard (its deletion is not always heard). No loss.
-    if (left.bound && !(secure_ && left.taken_over)) {
+    // Nor when a participant of the same process takes the name over: a participant made
+    // anew next to one that is wedged (whose lease runs out here, or which it deletes).
+    if (left.bound && !(left.taken_over && (secure_ || left.same_process))) {
       bus_.on_participant_left(name, status == S::DROPPED_PARTICIPANT);
     }
     if (left.taken_over) bus_.on_participant(name, true);

@@ -4,7 +4,10 @@
 // thread hands to the owner's thread. Private to the bus (dds_bus.cpp and bus_impl.cpp): what
 // each topic's samples mean, and the inbox and mailbox, are in dds_bus.cpp.
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <map>
 #include <memory>
@@ -12,6 +15,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -22,6 +26,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -112,6 +117,26 @@ class DdsBus::Impl {
   /// Deletes the participant and all in it at once (DdsBus::reopen): no listener runs after.
   void close();
 
+  /// Set when the bus left this participant for a new one because it was wedged
+  /// (DdsBus::abandon): its listeners hand nothing more to the bus, which may be gone.
+  std::atomic<bool> abandoned_{false};
+  /// Test hook (FLOCKMAP_TEST_WEDGE): the next pulse blocks Fast DDS's event thread for good,
+  /// as its deadlock does (Pulse).
+  std::atomic<bool> wedge_{false};
+  /// From a DDS thread: DdsBus::enqueue, unless this participant was abandoned.
+  void enqueue(std::function<void()> delivery, core::AgentId agent) {
+    if (abandoned_.load(std::memory_order_acquire)) return;
+    bus_.enqueue(std::move(delivery), agent);
+  }
+  /// Runs `job` on this participant's own thread and waits for it, unless the bus finds the
+  /// participant wedged meanwhile (DdsBus::wedged): then returns false, and the job stays
+  /// where it hangs. For the Fast DDS calls that take discovery's lock and may wait for the
+  /// event thread (moving an endpoint to other partitions, deleting one, making one): in
+  /// Fast DDS 2.9.1 such a call and the event thread can deadlock (eProsima/Fast-DDS#6502),
+  /// and the owner's thread must not be the one that hangs. Exceptions of `job` are thrown
+  /// here.
+  bool bounded(const std::function<void()>& job);
+
   template <class Wire>
   void write(const std::string& topic, const Wire& w);
   void count_bytes(const std::string& topic, std::size_t bytes) {
@@ -140,11 +165,11 @@ class DdsBus::Impl {
                                const eprosima::fastrtps::LivelinessChangedStatus& status) override {
       try {
         const frtps::GUID_t writer = frtps::iHandle2GUID(status.last_publication_handle);
-        impl_.bus_.enqueue([&impl = impl_, writer, alive = status.alive_count_change,
-                            not_alive = status.not_alive_count_change] {
+        impl_.enqueue([&impl = impl_, writer, alive = status.alive_count_change,
+                       not_alive = status.not_alive_count_change] {
           impl.liveliness_changed(writer, alive, not_alive);
         },
-                           -1);
+                      -1);
       } catch (const std::exception& e) {
         impl_.listener_failed(topic_, e.what());
       } catch (...) {
@@ -154,6 +179,7 @@ class DdsBus::Impl {
     void on_data_available(fdds::DataReader* reader) override {
       // No exception leaves a DDS callback (it would end the process, on a thread that is not
       // ours): one is reported as a sample refused, and the next sample is taken as usual.
+      if (impl_.abandoned_.load(std::memory_order_acquire)) return;  // converting needs the bus
       try {
         take_all(reader);
       } catch (const std::exception& e) {
@@ -182,20 +208,19 @@ class DdsBus::Impl {
           // The sender is whom the writer's partition says, as discovery announced it: Fast
           // DDS 2.9 notifies a writer's discovery before it pairs the writer with our readers
           // (PDP::addWriterProxyData), so it is known by the time its first sample comes.
-          impl_.bus_.enqueue(
+          impl_.enqueue(
               [&impl = impl_, topic = &topic_, sender = impl_.writer_identity(writer),
                apply = std::move(d.apply)] { impl.deliver_from(*topic, sender, apply); },
               d.agent);
           continue;
         }
-        impl_.bus_.enqueue(
+        impl_.enqueue(
             [&impl = impl_, topic = &topic_, prefix, apply = std::move(d.apply)] {
               impl.deliver(*topic, prefix, apply);
             },
             d.agent);
       }
     }
-
 
     Impl& impl_;
     const std::string topic_;
@@ -206,7 +231,7 @@ class DdsBus::Impl {
   // as a refused sample of `topic` (empty: a participant announcement, only logged).
   void listener_failed(const std::string& topic, const char* what) noexcept {
     try {
-      bus_.enqueue(
+      enqueue(
           [this, topic, why = std::string("could not be taken in: ") + what] {
             if (topic.empty()) {
               spdlog::warn("a participant announcement {}", why);
@@ -247,7 +272,7 @@ class DdsBus::Impl {
       try {
         std::vector<std::uint8_t> user_data(info.info.m_userData.begin(),
                                             info.info.m_userData.end());
-        impl_.bus_.enqueue(
+        impl_.enqueue(
             [&impl = impl_, name = info.info.m_participantName.to_string(),
              prefix = info.info.m_guid.guidPrefix, status = info.status,
              user_data = std::move(user_data)] {
@@ -271,9 +296,9 @@ class DdsBus::Impl {
       try {
         const bool ok =
             info.status == frtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT;
-        impl_.bus_.enqueue([&impl = impl_, prefix = info.guid.guidPrefix,
-                            ok] { impl.on_authentication(prefix, ok); },
-                           -1);
+        impl_.enqueue([&impl = impl_, prefix = info.guid.guidPrefix,
+                       ok] { impl.on_authentication(prefix, ok); },
+                      -1);
       } catch (const std::exception& e) {
         impl_.listener_failed("", e.what());
       } catch (...) {
@@ -354,10 +379,56 @@ class DdsBus::Impl {
   /// The agent moved to other tiles (PoseRing::update): its pose and consensus writers into
   /// `tile`, its readers of both onto `around`. Fast DDS announces the change and matches
   /// again; a newly matched writer sends its history (transient local).
-  void move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
+  /// Returns false if the participant was found wedged meanwhile (bounded()).
+  bool move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
+  void move_tiles_now(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
+
+  /// The event thread's pulse. Fast DDS runs every timer of a participant on one thread (its
+  /// ResourceEvent): heartbeats, acknowledgements, announcements, lease checks, and the
+  /// offered deadline of the config writer (kPulse), whose missed deadline it reports here
+  /// every period once the writer has written. A participant whose pulse stops while the
+  /// process runs is in Fast DDS's deadlock (DdsBus::watch_pauses).
+  class Pulse final : public fdds::DataWriterListener {
+   public:
+    explicit Pulse(Impl& impl) : impl_(impl) {}
+    void on_offered_deadline_missed(fdds::DataWriter* /*writer*/,
+                                    const fdds::OfferedDeadlineMissedStatus& /*s*/) override {
+      if (impl_.abandoned_.load(std::memory_order_acquire)) return;
+      if (impl_.wedge_.load(std::memory_order_acquire)) {
+        spdlog::warn("FLOCKMAP_TEST_WEDGE: blocking this participant's event thread for good");
+        // As in the deadlock: waiting, without a deadline, for what never comes.
+        std::mutex never;
+        std::condition_variable comes;
+        std::unique_lock<std::mutex> held(never);
+        comes.wait(held, [] { return false; });
+      }
+      impl_.bus_.event_pulse();
+    }
+
+   private:
+    Impl& impl_;
+  };
+  /// How often the pulse beats.
+  static constexpr double kPulse = 0.5;
+  /// The config writer, with the pulse (every process but a tool has one).
+  void add_pulse_writer(fdds::Publisher* publisher);
+
+  /// bounded()'s thread and the job it runs.
+  struct Mover {
+    std::thread thread;
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::function<void()> job;  ///< to run (empty: none)
+    bool done = true;
+    bool stop = false;
+    std::exception_ptr error;
+    void run();
+  };
+  std::unique_ptr<Mover> mover_;
 
   DdsBus& bus_;
   ParticipantListener participant_listener_;
+  Pulse pulse_{*this};
   double heartbeat_seconds_;  ///< DdsOptions::heartbeat_seconds, for every writer
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
@@ -382,7 +453,9 @@ class DdsBus::Impl {
   /// matched afresh by everyone. A process that was paused past its lease comes back with
   /// reliable state its peers have forgotten (they dropped it and matched it again; it did
   /// not): measured here, its samples then stopped reaching some of them for good.
-  void renew_endpoints();
+  /// Returns false if the participant was found wedged meanwhile (bounded()).
+  bool renew_endpoints();
+  void renew_endpoints_now();
   detail::NameBinding names_;
   std::set<std::string> other_versions_;  ///< participants refused for their protocol version
   std::string own_name_;
@@ -421,7 +494,9 @@ template <class Wire>
 void DdsBus::Impl::write(const std::string& topic, const Wire& w) {
   auto it = writers_.find(topic);
   if (it == writers_.end() && on_first_write_.count(topic) > 0) {
-    add_writer(topic);
+    // Not from this thread: see bounded(). The sample is written again by the participant
+    // that replaces a wedged one (DdsBus::reopen).
+    if (!bounded([this, topic] { add_writer(topic); })) return;
     it = writers_.find(topic);
   }
   if (it == writers_.end()) throw std::logic_error("this process does not write " + topic);

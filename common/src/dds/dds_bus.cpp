@@ -6,12 +6,17 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include <spdlog/spdlog.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 
@@ -72,6 +77,15 @@ DdsBus::DdsBus(const DdsOptions& options, Role role, core::AgentId id, const Lim
                         kLeaderStateTopic, kMeasurementTopic, kEstimateTopic, kMapTopic,
                         kConfigTopic}) {
     counters_[t];
+  }
+  if (const char* wedge = std::getenv("FLOCKMAP_TEST_WEDGE");
+      wedge != nullptr && role == Role::agent) {
+    // Test hook (tests/dds/wedged_participant.sh): ID:STEP.
+    const std::string w = wedge;
+    const auto colon = w.find(':');
+    if (colon != std::string::npos && w.substr(0, colon) == std::to_string(id)) {
+      wedge_at_step_ = static_cast<core::Step>(std::strtol(w.c_str() + colon + 1, nullptr, 10));
+    }
   }
   open();
   pause_watch_ = std::thread([this] { watch_pauses(); });
@@ -137,7 +151,7 @@ void DdsBus::open() {
   // its own against it before step 0 (run_endpoint). Read from every process, as until
   // 2026-12-18, the topic matched every pair of processes: N^2 reliable matches, and N^2
   // scenario texts of 4 kB at start-up, for the one that counts.
-  if (role != Role::tool) io.add_writer(kConfigTopic, io.own_publisher());
+  if (role != Role::tool) io.add_pulse_writer(io.own_publisher());
   if (role != Role::tool && role != Role::leader) {
     io.add_reader<wire::ProcessConfig>(
         kConfigTopic, io.topics_.at(kConfigTopic),
@@ -300,7 +314,44 @@ DdsBus::~DdsBus() {
     pause_stop_.notify_all();
     pause_watch_.join();
   }
-  impl_.reset();
+  // Deleting a wedged participant would wait for ever (see reopen).
+  if (wedged()) {
+    abandon(std::move(impl_));
+  } else {
+    impl_.reset();
+  }
+}
+
+namespace {
+// What thread `tid` of this process waits for, if it waits without a deadline for a lock or a
+// condition (a futex wait with no timeout: /proc/self/task/TID/syscall), else "". A thread in
+// Fast DDS's deadlock waits for a mutex, without; a timed wait (the event thread's own between
+// its timers, a send's with a timeout) is not counted. Linux only.
+std::string waits_without_deadline(long tid) {
+  if (tid <= 0) return "";
+  std::ifstream f("/proc/self/task/" + std::to_string(tid) + "/syscall");
+  std::string line;
+  if (!std::getline(f, line)) return "";
+  std::istringstream in(line);
+  long nr = -1;
+  std::string op_text, timeout_text, word;
+  if (!(in >> nr >> word >> op_text >> word >> timeout_text)) return "";
+  if (nr != SYS_futex) return "";
+  const unsigned long op = std::strtoul(op_text.c_str(), nullptr, 16) & 0x7fu;
+  constexpr unsigned long kWait = 0, kWaitBitset = 9;  // FUTEX_WAIT, FUTEX_WAIT_BITSET
+  if ((op != kWait && op != kWaitBitset) || std::strtoul(timeout_text.c_str(), nullptr, 16) != 0) {
+    return "";
+  }
+  return line;
+}
+}  // namespace
+
+double DdsBus::wedged_after() const { return std::max(2.0, lease_seconds_ / 2.0); }
+
+void DdsBus::event_pulse() {
+  event_thread_.store(static_cast<long>(::syscall(SYS_gettid)), std::memory_order_relaxed);
+  pulse_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count() + 1,
+                  std::memory_order_release);
 }
 
 void DdsBus::watch_pauses() {
@@ -308,8 +359,11 @@ void DdsBus::watch_pauses() {
   // process (all its threads) was not scheduled meanwhile: its peers have dropped it.
   constexpr auto kTick = std::chrono::milliseconds(100);
   const auto lease = std::chrono::duration<double>(lease_seconds_);
+  const auto wedged_after_ = std::chrono::duration<double>(wedged_after());
   std::unique_lock<std::mutex> held(pause_mutex_);
   auto last = std::chrono::steady_clock::now();
+  std::int64_t seen = 0;
+  std::chrono::duration<double> still{};  // how long the pulse has not moved while this ran
   while (!pause_stop_.wait_for(held, kTick, [this] { return stopping_; })) {
     const auto now = std::chrono::steady_clock::now();
     const std::chrono::duration<double> gap = now - last;
@@ -318,10 +372,40 @@ void DdsBus::watch_pauses() {
       paused_for_.store(gap.count(), std::memory_order_release);
       wake();
     }
+    // Fast DDS 2.9.1 can deadlock a participant (eProsima/Fast-DDS#6502, measured here three
+    // times in six runs of 100 agents): a thread that moves a reader to other partitions, or
+    // handles a peer's writer that moved, holds discovery's lock while it waits for the event
+    // thread to finish its round of timers, and a lease check in that round waits for that
+    // lock. Then every receive thread stops too (each message received takes that lock) and
+    // the process is deaf and silent for good; its peers drop it a lease later. So: the
+    // event thread's pulse (Impl::Pulse) stopping for wedged_after() while this thread runs.
+    // Only the time this thread ran counts: a tick late by more than a second means the
+    // process was not scheduled (SIGSTOP, a loaded machine), and its event thread no more.
+    // And only while the event thread waits for a lock without a deadline (Linux: its
+    // syscall): measured, with the pulse alone, 3 of the 6 peers of an agent paused 8 s
+    // (dds_pause_rejoin, lease 3 s) took themselves for wedged.
+    const std::int64_t pulse = pulse_ns_.load(std::memory_order_acquire);
+    if (pulse != seen) {
+      seen = pulse;
+      still = {};
+    }
+    if (pulse == seen && gap <= std::chrono::seconds(1) && pulse != 0) {
+      if (still + gap > std::chrono::seconds(1) &&
+          waits_without_deadline(event_thread_.load(std::memory_order_relaxed)).empty()) {
+        still = {};
+      } else {
+        still += gap;
+      }
+    }
+    if (pulse != 0 && !wedged() && still > wedged_after_) {
+      wedged_for_.store(still.count(), std::memory_order_release);
+      wedged_.store(true, std::memory_order_release);
+      wake();
+    }
   }
 }
 
-void DdsBus::reopen(const std::string& why) {
+void DdsBus::reopen(const std::string& why, bool wedged) {
   // A participant that was not scheduled for longer than its lease cannot be heard again as
   // it is (measured with tests/dds/pause_rejoin.sh, 7 agents, paused 8 s, lease 3 s):
   // - Fast DDS 2.9 does not authenticate again a participant it still holds as authenticated:
@@ -346,13 +430,38 @@ void DdsBus::reopen(const std::string& why) {
   // name for the old one until it goes, then for the new one (NameBinding).
   std::unique_ptr<Impl> old = std::move(impl_);
   const bool had_map = std::exchange(map_read_, false);
+  pulse_ns_.store(0, std::memory_order_release);
+  options_.ignore_own_process = true;  // the old one, and any left wedged before
   open();
-  old->close();  // no DDS thread enqueues for it after this
-  take_inbox();  // what its threads had enqueued refers to its objects: taken while they live
-  old.reset();
+  if (wedged) {
+    // Deleting the old participant waits for its event thread, for ever. What its threads
+    // had enqueued stays valid (abandon never frees it).
+    abandon(std::move(old));
+    wedged_.store(false, std::memory_order_release);
+    ++wedges_;
+    if (options_.secure.empty()) {
+      // Without --secure each peer takes the new participant's samples for no one's until
+      // the old one's lease runs out there (NameBinding), a lease after the last message it
+      // had from it: at the latest a lease from now. Until then nothing is written (the
+      // outbox is kept, flush): measured, written at once, the monitor refused the samples
+      // of the steps until its own lease ran out, and waited for them in vain.
+      hold_until_ = std::chrono::steady_clock::now() +
+                    std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                        std::chrono::duration<double>(lease_seconds_ + 2.0));
+      spdlog::info(
+          "holding what it writes for {:.0f} s, until every peer has let the wedged "
+          "participant go",
+          lease_seconds_ + 2.0);
+    }
+  } else {
+    old->close();  // no DDS thread enqueues for it after this
+    take_inbox();  // what its threads had enqueued refers to its objects: taken while they live
+    old.reset();
+  }
   // What made this one anew covers both: a pause the watch saw meanwhile, and the old
   // participant's leases running out (taken in just now) that a pause leaves behind.
-  dropping_.clear();  // leases of the old participant's peers: they answer the new one
+  renew_ = false;              // its endpoints are new
+  dropping_.clear();           // leases of the old participant's peers: they answer the new one
   peers_.forget_liveliness();  // as the old participant's readers saw it
   paused_for_.store(0.0, std::memory_order_release);
   if (had_map && !map_read_) add_map_reader();
@@ -514,14 +623,59 @@ void DdsBus::enqueue(std::function<void()> delivery, core::AgentId agent) {
 }
 
 void DdsBus::receive() {
-  if (const double paused = paused_for_.exchange(0.0, std::memory_order_acq_rel); paused > 0) {
-    reopen(fmt::format("this process was not scheduled for {:.1f} s, longer than its lease "
-                       "({:.1f} s): its peers dropped it and would not hear it again as it is "
-                       "(DDS Security handshakes, shared-memory ports)",
-                       paused, lease_seconds_));
+  if (wedged()) {
+    reopen(fmt::format("its DDS participant is wedged: Fast DDS's event thread made no progress "
+                       "for {:.1f} s while this process ran (a deadlock of Fast DDS 2.9.1, "
+                       "eProsima/Fast-DDS#6502); the old participant is left as it is",
+                       wedged_for_.load(std::memory_order_acquire)),
+           true);
+  } else if (const double paused = paused_for_.exchange(0.0, std::memory_order_acq_rel);
+             paused > 0) {
+    reopen(
+        fmt::format("this process was not scheduled for {:.1f} s, longer than its lease "
+                    "({:.1f} s): its peers dropped it and would not hear it again as it is "
+                    "(DDS Security handshakes, shared-memory ports)",
+                    paused, lease_seconds_));
   }
   take_inbox();
   settle_drops();
+}
+
+bool DdsBus::holding() {
+  if (!hold_until_) return false;
+  const bool deleted = old_deleted_ != nullptr && old_deleted_->load(std::memory_order_acquire);
+  if (!deleted && std::chrono::steady_clock::now() < *hold_until_) return true;
+  hold_until_.reset();
+  spdlog::info("writing again, through its new participant");
+  return false;
+}
+
+namespace {
+std::atomic<int> abandoned_count{0};
+}  // namespace
+
+int abandoned_participants() { return abandoned_count.load(std::memory_order_acquire); }
+
+void DdsBus::abandon(std::unique_ptr<Impl> old) {
+  old->abandoned_.store(true, std::memory_order_release);
+  abandoned_count.fetch_add(1, std::memory_order_acq_rel);
+  auto deleted = std::make_shared<std::atomic<bool>>(false);
+  old_deleted_ = deleted;
+  // Deleted after a while, on a thread of its own: if it was not truly wedged (its event
+  // thread was only slow), it goes as any participant does, once the new one is known
+  // (deleted at once, the peers that had not heard the new one yet would take this agent
+  // for gone). If it is, the thread hangs there, and the process ends with _exit.
+  const double wait = lease_seconds_ / 2.0;
+  std::thread([impl = old.release(), deleted, wait] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+    impl->close();
+    spdlog::info(
+        "the participant left after it was found wedged is deleted: it was not "
+        "deadlocked after all");
+    abandoned_count.fetch_sub(1, std::memory_order_acq_rel);
+    deleted->store(true, std::memory_order_release);
+    // Never freed: what its listeners enqueued before may still be in the bus's inbox.
+  }).detach();
 }
 
 void DdsBus::take_inbox() {
@@ -543,6 +697,7 @@ std::vector<core::AgentId> DdsBus::laggards(const std::vector<core::AgentId>& am
 }
 
 void DdsBus::keep_running() {
+  if (wedged()) return;  // receive() makes it anew first
   const auto now = std::chrono::steady_clock::now();
   if (now - last_asserted_ < std::chrono::duration<double>(kRunningAssertEvery)) return;
   last_asserted_ = now;
@@ -606,6 +761,10 @@ void DdsBus::move_to_ring() {
 }
 
 void DdsBus::publish(const protocol::Pose& m) {
+  if (wedge_at_step_ >= 0 && m.step >= wedge_at_step_) {
+    impl_->wedge_.store(true, std::memory_order_release);
+    wedge_at_step_ = -1;
+  }
   if (m.step > own_pose_step_.load(std::memory_order_relaxed)) {
     own_pose_step_.store(m.step, std::memory_order_release);  // before it is sent (flush)
   }
@@ -679,10 +838,28 @@ void DdsBus::publish_config(const std::string& scenario_yaml) {
 }
 
 void DdsBus::flush() {
+  // Never a call into a wedged participant: receive() makes it anew, and this writes through
+  // the new one.
+  if (wedged() || holding()) return;
+  if (renew_) {
+    if (!impl_->renew_endpoints()) return;  // the outbox is kept for the new participant
+    renew_ = false;
+  }
   std::vector<std::function<void()>> out;
   out.swap(outbox_);
-  if (std::exchange(renew_, false)) impl_->renew_endpoints();
-  for (auto& write : out) write();
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i]();
+    if (!wedged()) continue;
+    // A tile move hung (Impl::bounded): the new participant is moved where the ring is
+    // (reopen), and an agent's samples are all in resend_. What else was to be written is
+    // written through the new participant.
+    if (role_ != Role::agent) {
+      outbox_.insert(outbox_.begin(),
+                     std::make_move_iterator(out.begin() + static_cast<std::ptrdiff_t>(i) + 1),
+                     std::make_move_iterator(out.end()));
+    }
+    return;
+  }
 }
 
 // An agent hears its own samples too (DDS delivers them to its own readers); lookups read the

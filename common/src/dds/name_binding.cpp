@@ -1,5 +1,6 @@
 #include "name_binding.hpp"
 
+#include <cstring>
 #include <sstream>
 
 namespace flockmap::dds::detail {
@@ -55,6 +56,7 @@ NameBinding::Left NameBinding::left(const std::string& name, const Prefix& p,
   if (next != claimant_of_name_.end()) {
     prefix_of_name_[name] = next->second;
     sender_of_prefix_[next->second] = Sender{name, agent};
+    out.same_process = std::memcmp(next->second.value, p.value, 8) == 0;
     claimant_of_name_.erase(next);
     claimant_since_.erase(name);
     out.taken_over = true;

@@ -45,6 +45,10 @@ class NameBinding {
   struct Left {
     bool bound = false;
     bool taken_over = false;
+    /// Taken over by a participant of the same process (the first 8 bytes of the GUID
+    /// prefix: host and process): the process made its participant anew (DdsBus::reopen)
+    /// and goes on, it did not leave.
+    bool same_process = false;
   };
   /// Participant `p` named `name` went.
   Left left(const std::string& name, const Prefix& p, core::AgentId agent);

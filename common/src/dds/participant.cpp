@@ -435,6 +435,10 @@ fdds::DomainParticipant* create_participant(const DdsOptions& o, const std::stri
     qos.wire_protocol().participant_id = participant_id;
   }
   qos.name(name);
+  if (o.ignore_own_process) {
+    qos.wire_protocol().builtin.discovery_config.ignoreParticipantFlags =
+        frtps::ParticipantFilteringFlags::FILTER_SAME_PROCESS;
+  }
   if (!o.secure.empty()) {
     add_security(qos, o.secure, o.secure_identity.empty() ? name : o.secure_identity);
   }

@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
 #include <ctime>
 #include <exception>
 #include <filesystem>
 #include <iostream>
 #include <system_error>
+
+#include <spdlog/spdlog.h>
+
+#include "flockmap/dds/dds_bus.hpp"
 
 namespace flockmap::runtime {
 
@@ -203,7 +208,20 @@ int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& b
     return kExitBadInput;
   }
   try {
-    return body();
+    const int code = body();
+    if (dds::abandoned_participants() > 0) {
+      // A participant left wedged in a Fast DDS deadlock (DdsBus::abandon) is still there:
+      // Fast DDS's static destructors would wait for it for ever. Everything of ours is
+      // written and closed by now.
+      spdlog::warn(
+          "ending without Fast DDS's clean-up: a participant of this process is "
+          "wedged");
+      spdlog::shutdown();
+      std::cout.flush();
+      std::cerr.flush();
+      std::_Exit(code);
+    }
+    return code;
   } catch (const scenario::ScenarioError& e) {
     std::cerr << app.get_name() << ": bad input: " << e.what() << "\n";
     return kExitBadInput;

@@ -158,6 +158,8 @@ void write_stats(const std::string& path, dds::DdsBus& bus, const dds::LoopStats
   j["conflicts"] = bus.conflicts();
   j["filter_evaluations"] = bus.filter_evaluations();
   j["timeouts"] = stats.timeouts;
+  j["participant_remade"] = bus.reopens();
+  j["participant_wedged"] = bus.wedges();
   if (bus.role() == dds::Role::agent) {
     j["speed_clamps"] = stats.speed_clamps;
     j["poses_not_waited_for"] = stats.poses_not_waited_for;

@@ -184,6 +184,9 @@ class DdsBus final : public protocol::Bus {
   /// How many times this process made its participant anew, after a pause or when it found
   /// itself deaf (reopen()).
   std::uint64_t reopens() const { return reopens_; }
+  /// How many of those were because its participant was wedged: Fast DDS's event thread made
+  /// no progress for wedged_after() while the process ran (watch_pauses).
+  std::uint64_t wedges() const { return wedges_; }
   Role role() const { return role_; }
   core::AgentId id() const { return id_; }
 
@@ -219,7 +222,24 @@ class DdsBus final : public protocol::Bus {
   void open();
   /// On the owner's thread, once the pause watch saw this process go unscheduled for longer
   /// than its lease: the participant and all in it made anew.
-  void reopen(const std::string& why);
+  /// `wedged`: the old participant is left as it is (abandon()), not deleted.
+  void reopen(const std::string& why, bool wedged = false);
+  /// A wedged participant: its listeners silenced, deleted later on a thread of its own (which
+  /// hangs there if it is truly deadlocked: abandoned_participants()), never freed.
+  void abandon(std::unique_ptr<Impl> old);
+  /// From Fast DDS's event thread (Impl::Pulse): it runs.
+  void event_pulse();
+  /// Any thread: the watch found the participant wedged and the owner has not made it anew.
+  bool wedged() const { return wedged_.load(std::memory_order_acquire); }
+  /// How long the event thread may make no progress while the process runs before the
+  /// participant counts as wedged: half the lease (at least 2 s), so that a new participant
+  /// is discovered before the peers' lease of the old one runs out (then they do not drop
+  /// this agent: NameBinding hands the name on).
+  double wedged_after() const;
+  /// After a wedge, until every peer has handed this process's name to the new participant
+  /// (the old one's lease ran out there, or the old one was deleted): they would refuse what
+  /// the new one writes meanwhile as from no one, so flush() writes nothing until then.
+  bool holding();
   /// A thread that notes when the process was not scheduled (SIGSTOP, a frozen machine) for
   /// longer than its lease (paused_for_) and wakes the owner.
   void watch_pauses();
@@ -294,6 +314,24 @@ class DdsBus final : public protocol::Bus {
   bool stopping_ = false;
   std::thread pause_watch_;
   std::uint64_t reopens_ = 0;
+  std::uint64_t wedges_ = 0;
+  /// When Fast DDS's event thread last ran (Impl::Pulse), steady-clock nanoseconds; 0 before
+  /// the first pulse of the current participant.
+  std::atomic<std::int64_t> pulse_ns_{0};
+  std::atomic<long> event_thread_{0};  ///< its thread id (Linux), from the pulse
+  std::atomic<bool> wedged_{false};
+  std::atomic<double> wedged_for_{0.0};  ///< how long the pulse had stopped, when it was found
+  /// After a wedge: until when flush() holds the outbox (holding()), unless the abandoned
+  /// participant was deleted before.
+  std::optional<std::chrono::steady_clock::time_point> hold_until_;
+  std::shared_ptr<std::atomic<bool>> old_deleted_;
+  /// FLOCKMAP_TEST_WEDGE=ID:STEP: agent ID blocks its participant's event thread for good
+  /// once it publishes its pose of STEP (-1: never).
+  core::Step wedge_at_step_ = -1;
 };
+
+/// Participants abandoned wedged (DdsBus::abandon) whose deletion has not returned: the
+/// process must end with _exit, since Fast DDS's static destructors would wait on them too.
+int abandoned_participants();
 
 }  // namespace flockmap::dds

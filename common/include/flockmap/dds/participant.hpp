@@ -48,6 +48,11 @@ struct DdsOptions {
   /// Under `secure`: whose certificate to use, if not the participant's name (a test tool
   /// with an agent's certificate under a name of its own).
   std::string secure_identity;
+  /// The participant ignores the other participants of its own process (Fast DDS's
+  /// FILTER_SAME_PROCESS): one made anew (DdsBus::reopen) next to one that is wedged, which
+  /// it would otherwise discover, its writers then delivering into that one's locked readers
+  /// on the caller's thread (measured: the owner's thread hung creating a reader).
+  bool ignore_own_process = false;
 };
 
 /// peers and server profiles, when a peer or the server is not on 127.0.0.0/8: waits (at
