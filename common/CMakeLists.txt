@@ -56,6 +56,7 @@ add_library(flockmap_dds
   src/dds/peers.cpp
   src/dds/recipient_filter.cpp
   src/dds/secure_files.cpp
+  src/dds/thread_wait.cpp
 )
 target_include_directories(flockmap_dds PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 find_package(OpenSSL REQUIRED)  # the certificate checks of --secure (secure_files.cpp)

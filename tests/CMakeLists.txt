@@ -24,6 +24,8 @@ target_include_directories(test_writer_qos PRIVATE ${PROJECT_SOURCE_DIR}/common/
 flockmap_add_test(test_peers dds/test_peers.cpp flockmap::dds)
 flockmap_add_test(test_name_binding dds/test_name_binding.cpp flockmap::dds)
 target_include_directories(test_name_binding PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
+flockmap_add_test(test_thread_wait dds/test_thread_wait.cpp flockmap::dds)
+target_include_directories(test_thread_wait PRIVATE ${PROJECT_SOURCE_DIR}/common/src/dds)
 flockmap_add_test(test_work_done runtime/test_work_done.cpp flockmap::runtime)
 flockmap_add_test(test_options runtime/test_options.cpp flockmap::runtime)
 flockmap_add_test(test_flock_settle sim/test_flock_settle.cpp flockmap::scenario)

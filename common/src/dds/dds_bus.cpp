@@ -7,16 +7,12 @@
 #include <cctype>
 #include <chrono>
 #include <cstdlib>
-#include <fstream>
 #include <functional>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include <spdlog/spdlog.h>
-#include <sys/syscall.h>
-#include <unistd.h>
 
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 
@@ -24,6 +20,7 @@
 #include "flockmap/dds/topics.hpp"
 #include "flockmapPubSubTypes.h"
 #include "recipient_filter.hpp"
+#include "thread_wait.hpp"
 
 namespace flockmap::dds {
 
@@ -322,34 +319,10 @@ DdsBus::~DdsBus() {
   }
 }
 
-namespace {
-// What thread `tid` of this process waits for, if it waits without a deadline for a lock or a
-// condition (a futex wait with no timeout: /proc/self/task/TID/syscall), else "". A thread in
-// Fast DDS's deadlock waits for a mutex, without; a timed wait (the event thread's own between
-// its timers, a send's with a timeout) is not counted. Linux only.
-std::string waits_without_deadline(long tid) {
-  if (tid <= 0) return "";
-  std::ifstream f("/proc/self/task/" + std::to_string(tid) + "/syscall");
-  std::string line;
-  if (!std::getline(f, line)) return "";
-  std::istringstream in(line);
-  long nr = -1;
-  std::string op_text, timeout_text, word;
-  if (!(in >> nr >> word >> op_text >> word >> timeout_text)) return "";
-  if (nr != SYS_futex) return "";
-  const unsigned long op = std::strtoul(op_text.c_str(), nullptr, 16) & 0x7fu;
-  constexpr unsigned long kWait = 0, kWaitBitset = 9;  // FUTEX_WAIT, FUTEX_WAIT_BITSET
-  if ((op != kWait && op != kWaitBitset) || std::strtoul(timeout_text.c_str(), nullptr, 16) != 0) {
-    return "";
-  }
-  return line;
-}
-}  // namespace
-
 double DdsBus::wedged_after() const { return std::max(2.0, lease_seconds_ / 2.0); }
 
 void DdsBus::event_pulse() {
-  event_thread_.store(static_cast<long>(::syscall(SYS_gettid)), std::memory_order_relaxed);
+  event_thread_.store(detail::this_thread_id(), std::memory_order_relaxed);
   pulse_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count() + 1,
                   std::memory_order_release);
 }
@@ -391,7 +364,7 @@ void DdsBus::watch_pauses() {
     }
     if (pulse == seen && gap <= std::chrono::seconds(1) && pulse != 0) {
       if (still + gap > std::chrono::seconds(1) &&
-          waits_without_deadline(event_thread_.load(std::memory_order_relaxed)).empty()) {
+          detail::waits_without_deadline(event_thread_.load(std::memory_order_relaxed)).empty()) {
         still = {};
       } else {
         still += gap;
