@@ -36,6 +36,20 @@ std::string seen_waiting(Wait wait, const std::function<void()>& release) {
   t.join();
   return seen;
 }
+
+// A condition a thread waits on until open() (with or without a deadline).
+struct Gate {
+  std::mutex mutex;
+  std::condition_variable opened;
+  bool open_ = false;
+  void open() {
+    {
+      std::lock_guard<std::mutex> held(mutex);
+      open_ = true;
+    }
+    opened.notify_all();
+  }
+};
 }  // namespace
 
 TEST_CASE("a thread stuck on a mutex, or on a condition without a deadline, is seen so") {
@@ -45,40 +59,24 @@ TEST_CASE("a thread stuck on a mutex, or on a condition without a deadline, is s
                                             [&] { m.unlock(); });
   CHECK_FALSE(on_mutex.empty());
 
-  std::mutex cm;
-  std::condition_variable cv;
-  bool go = false;
+  Gate gate;
   const std::string on_condition = seen_waiting(
       [&] {
-        std::unique_lock<std::mutex> held(cm);
-        cv.wait(held, [&] { return go; });
+        std::unique_lock<std::mutex> held(gate.mutex);
+        gate.opened.wait(held, [&] { return gate.open_; });
       },
-      [&] {
-        {
-          std::lock_guard<std::mutex> held(cm);
-          go = true;
-        }
-        cv.notify_all();
-      });
+      [&] { gate.open(); });
   CHECK_FALSE(on_condition.empty());
 }
 
 TEST_CASE("a timed wait, a sleep or a thread that runs is not a wait without a deadline") {
-  std::mutex cm;
-  std::condition_variable cv;
-  bool go = false;
+  Gate gate;
   const std::string timed = seen_waiting(
       [&] {
-        std::unique_lock<std::mutex> held(cm);
-        while (!go) cv.wait_for(held, std::chrono::seconds(10));
+        std::unique_lock<std::mutex> held(gate.mutex);
+        while (!gate.open_) gate.opened.wait_for(held, std::chrono::seconds(10));
       },
-      [&] {
-        {
-          std::lock_guard<std::mutex> held(cm);
-          go = true;
-        }
-        cv.notify_all();
-      });
+      [&] { gate.open(); });
   CHECK(timed.empty());
 
   std::atomic<bool> stop{false};

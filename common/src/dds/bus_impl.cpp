@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <mutex>
-#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -349,20 +348,16 @@ fdds::Subscriber* DdsBus::Impl::add_tile_endpoints() {
   return tile_subscriber_;
 }
 
-bool DdsBus::Impl::move_tiles(const protocol::Tile* tile,
-                              const std::vector<protocol::Tile>* around) {
-  // Copies: a job left hanging (bounded) may go on after this returns.
-  std::optional<protocol::Tile> to;
-  if (tile != nullptr) to = *tile;
-  std::optional<std::vector<protocol::Tile>> onto;
-  if (around != nullptr) onto = *around;
-  return bounded(
-      [this, to, onto] { move_tiles_now(to ? &*to : nullptr, onto ? &*onto : nullptr); });
+bool DdsBus::Impl::move_tiles(std::optional<protocol::Tile> tile,
+                              std::optional<std::vector<protocol::Tile>> around) {
+  return bounded([this, tile = std::move(tile), around = std::move(around)] {
+    move_tiles_now(tile, around);
+  });
 }
 
-void DdsBus::Impl::move_tiles_now(const protocol::Tile* tile,
-                                  const std::vector<protocol::Tile>* around) {
-  if (tile != nullptr) {
+void DdsBus::Impl::move_tiles_now(const std::optional<protocol::Tile>& tile,
+                                  const std::optional<std::vector<protocol::Tile>>& around) {
+  if (tile) {
     fdds::PublisherQos q = tile_publisher_->get_qos();
     q.partition() = partitions(secure_ ? &own_name_ : nullptr, {protocol::partition_of(*tile)});
     if (tile_publisher_->set_qos(q) != ReturnCode_t::RETCODE_OK) {
@@ -370,7 +365,7 @@ void DdsBus::Impl::move_tiles_now(const protocol::Tile* tile,
                                protocol::partition_of(*tile));
     }
   }
-  if (around != nullptr) {
+  if (around) {
     std::vector<std::string> names{kBeaconPartition};
     for (const protocol::Tile& t : *around) names.push_back(protocol::partition_of(t));
     fdds::SubscriberQos q = tile_subscriber_->get_qos();

@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -379,9 +380,12 @@ class DdsBus::Impl {
   /// The agent moved to other tiles (PoseRing::update): its pose and consensus writers into
   /// `tile`, its readers of both onto `around`. Fast DDS announces the change and matches
   /// again; a newly matched writer sends its history (transient local).
-  /// Returns false if the participant was found wedged meanwhile (bounded()).
-  bool move_tiles(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
-  void move_tiles_now(const protocol::Tile* tile, const std::vector<protocol::Tile>* around);
+  /// Either may be absent (not moved). Returns false if the participant was found wedged
+  /// meanwhile (bounded()); the job keeps its own copies, since it may go on after that.
+  bool move_tiles(std::optional<protocol::Tile> tile,
+                  std::optional<std::vector<protocol::Tile>> around);
+  void move_tiles_now(const std::optional<protocol::Tile>& tile,
+                      const std::optional<std::vector<protocol::Tile>>& around);
 
   /// The event thread's pulse. Fast DDS runs every timer of a participant on one thread (its
   /// ResourceEvent): heartbeats, acknowledgements, announcements, lease checks, and the

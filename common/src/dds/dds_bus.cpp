@@ -323,8 +323,7 @@ double DdsBus::wedged_after() const { return std::max(2.0, lease_seconds_ / 2.0)
 
 void DdsBus::event_pulse() {
   event_thread_.store(detail::this_thread_id(), std::memory_order_relaxed);
-  pulse_ns_.store(std::chrono::steady_clock::now().time_since_epoch().count() + 1,
-                  std::memory_order_release);
+  pulses_.fetch_add(1, std::memory_order_release);
 }
 
 void DdsBus::watch_pauses() {
@@ -332,10 +331,10 @@ void DdsBus::watch_pauses() {
   // process (all its threads) was not scheduled meanwhile: its peers have dropped it.
   constexpr auto kTick = std::chrono::milliseconds(100);
   const auto lease = std::chrono::duration<double>(lease_seconds_);
-  const auto wedged_after_ = std::chrono::duration<double>(wedged_after());
+  const auto wedged_at = std::chrono::duration<double>(wedged_after());
   std::unique_lock<std::mutex> held(pause_mutex_);
   auto last = std::chrono::steady_clock::now();
-  std::int64_t seen = 0;
+  std::uint64_t seen = 0;
   std::chrono::duration<double> still{};  // how long the pulse has not moved while this ran
   while (!pause_stop_.wait_for(held, kTick, [this] { return stopping_; })) {
     const auto now = std::chrono::steady_clock::now();
@@ -357,20 +356,17 @@ void DdsBus::watch_pauses() {
     // And only while the event thread waits for a lock without a deadline (Linux: its
     // syscall): measured, with the pulse alone, 3 of the 6 peers of an agent paused 8 s
     // (dds_pause_rejoin, lease 3 s) took themselves for wedged.
-    const std::int64_t pulse = pulse_ns_.load(std::memory_order_acquire);
+    const std::uint64_t pulse = pulses_.load(std::memory_order_acquire);
     if (pulse != seen) {
       seen = pulse;
       still = {};
+    } else if (pulse != 0 && gap <= std::chrono::seconds(1)) {
+      const bool on_lock =
+          still + gap <= std::chrono::seconds(1) ||
+          !detail::waits_without_deadline(event_thread_.load(std::memory_order_relaxed)).empty();
+      still = on_lock ? still + gap : std::chrono::duration<double>{};
     }
-    if (pulse == seen && gap <= std::chrono::seconds(1) && pulse != 0) {
-      if (still + gap > std::chrono::seconds(1) &&
-          detail::waits_without_deadline(event_thread_.load(std::memory_order_relaxed)).empty()) {
-        still = {};
-      } else {
-        still += gap;
-      }
-    }
-    if (pulse != 0 && !wedged() && still > wedged_after_) {
+    if (pulse != 0 && !wedged() && still > wedged_at) {
       wedged_for_.store(still.count(), std::memory_order_release);
       wedged_.store(true, std::memory_order_release);
       wake();
@@ -403,7 +399,7 @@ void DdsBus::reopen(const std::string& why, bool wedged) {
   // name for the old one until it goes, then for the new one (NameBinding).
   std::unique_ptr<Impl> old = std::move(impl_);
   const bool had_map = std::exchange(map_read_, false);
-  pulse_ns_.store(0, std::memory_order_release);
+  pulses_.store(0, std::memory_order_release);
   options_.ignore_own_process = true;  // the old one, and any left wedged before
   open();
   if (wedged) {
@@ -421,10 +417,9 @@ void DdsBus::reopen(const std::string& why, bool wedged) {
       hold_until_ = std::chrono::steady_clock::now() +
                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                         std::chrono::duration<double>(lease_seconds_ + 2.0));
-      spdlog::info(
-          "holding what it writes for {:.0f} s, until every peer has let the wedged "
-          "participant go",
-          lease_seconds_ + 2.0);
+      spdlog::info("holding what it writes for {:.0f} s, until every peer has let the wedged "
+                   "participant go",
+                   lease_seconds_ + 2.0);
     }
   } else {
     old->close();  // no DDS thread enqueues for it after this
@@ -433,8 +428,8 @@ void DdsBus::reopen(const std::string& why, bool wedged) {
   }
   // What made this one anew covers both: a pause the watch saw meanwhile, and the old
   // participant's leases running out (taken in just now) that a pause leaves behind.
-  renew_ = false;              // its endpoints are new
-  dropping_.clear();           // leases of the old participant's peers: they answer the new one
+  renew_ = false;  // its endpoints are new
+  dropping_.clear();  // leases of the old participant's peers: they answer the new one
   peers_.forget_liveliness();  // as the old participant's readers saw it
   paused_for_.store(0.0, std::memory_order_release);
   if (had_map && !map_read_) add_map_reader();
@@ -604,11 +599,10 @@ void DdsBus::receive() {
            true);
   } else if (const double paused = paused_for_.exchange(0.0, std::memory_order_acq_rel);
              paused > 0) {
-    reopen(
-        fmt::format("this process was not scheduled for {:.1f} s, longer than its lease "
-                    "({:.1f} s): its peers dropped it and would not hear it again as it is "
-                    "(DDS Security handshakes, shared-memory ports)",
-                    paused, lease_seconds_));
+    reopen(fmt::format("this process was not scheduled for {:.1f} s, longer than its lease "
+                       "({:.1f} s): its peers dropped it and would not hear it again as it is "
+                       "(DDS Security handshakes, shared-memory ports)",
+                       paused, lease_seconds_));
   }
   take_inbox();
   settle_drops();
@@ -642,9 +636,8 @@ void DdsBus::abandon(std::unique_ptr<Impl> old) {
   std::thread([impl = old.release(), deleted, wait] {
     std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     impl->close();
-    spdlog::info(
-        "the participant left after it was found wedged is deleted: it was not "
-        "deadlocked after all");
+    spdlog::info("the participant left after it was found wedged is deleted: it was not "
+                 "deadlocked after all");
     abandoned_count.fetch_sub(1, std::memory_order_acq_rel);
     deleted->store(true, std::memory_order_release);
     // Never freed: what its listeners enqueued before may still be in the bus's inbox.
@@ -729,8 +722,7 @@ void DdsBus::place(core::Vec2 q) {
 }
 
 void DdsBus::move_to_ring() {
-  const protocol::Tile tile = ring_.writer_tile();
-  impl_->move_tiles(&tile, &ring_.reader_tiles());
+  impl_->move_tiles(ring_.writer_tile(), ring_.reader_tiles());
 }
 
 void DdsBus::publish(const protocol::Pose& m) {
@@ -746,7 +738,9 @@ void DdsBus::publish(const protocol::Pose& m) {
     const protocol::PoseRing::Change moved = ring_.update(m.q);
     if (moved.writer || moved.reader) {
       outbox_.emplace_back([this, moved, tile = ring_.writer_tile(), around = ring_.reader_tiles()] {
-        impl_->move_tiles(moved.writer ? &tile : nullptr, moved.reader ? &around : nullptr);
+        impl_->move_tiles(moved.writer ? std::optional<protocol::Tile>(tile) : std::nullopt,
+                          moved.reader ? std::optional<std::vector<protocol::Tile>>(around)
+                                       : std::nullopt);
       });
     }
     const bool to_all = protocol::to_everyone(limits_.locality, m.step, last_pose_step_,

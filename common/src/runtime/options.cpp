@@ -213,9 +213,7 @@ int run_main(CLI::App& app, int argc, char** argv, const std::function<int()>& b
       // A participant left wedged in a Fast DDS deadlock (DdsBus::abandon) is still there:
       // Fast DDS's static destructors would wait for it for ever. Everything of ours is
       // written and closed by now.
-      spdlog::warn(
-          "ending without Fast DDS's clean-up: a participant of this process is "
-          "wedged");
+      spdlog::warn("ending without Fast DDS's clean-up: a participant of this process is wedged");
       spdlog::shutdown();
       std::cout.flush();
       std::cerr.flush();

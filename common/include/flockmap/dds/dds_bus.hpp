@@ -315,9 +315,9 @@ class DdsBus final : public protocol::Bus {
   std::thread pause_watch_;
   std::uint64_t reopens_ = 0;
   std::uint64_t wedges_ = 0;
-  /// When Fast DDS's event thread last ran (Impl::Pulse), steady-clock nanoseconds; 0 before
-  /// the first pulse of the current participant.
-  std::atomic<std::int64_t> pulse_ns_{0};
+  /// How often Fast DDS's event thread has run the pulse (Impl::Pulse) since the current
+  /// participant was made (0: not yet).
+  std::atomic<std::uint64_t> pulses_{0};
   std::atomic<long> event_thread_{0};  ///< its thread id (Linux), from the pulse
   std::atomic<bool> wedged_{false};
   std::atomic<double> wedged_for_{0.0};  ///< how long the pulse had stopped, when it was found
